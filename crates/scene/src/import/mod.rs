@@ -1,0 +1,136 @@
+//! Importers: OBJ (through tobj, guarded) and glTF 2.0 (.gltf, .glb).
+//!
+//! Both produce an [`ImportedScene`], a plain description of nodes and meshes that the
+//! scene graph is built from. Nothing here panics on bad input: every failure is an
+//! [`ImportError`] that names the file and the line (OBJ) or the JSON pointer (glTF).
+
+use std::path::{Path, PathBuf};
+
+use glam::{DQuat, DVec3, Vec3};
+
+pub mod gltf;
+pub mod obj;
+
+/// A scene as read from a file, before it becomes a [`crate`] scene graph.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImportedScene {
+    /// Nodes in an order where every parent comes before its children.
+    pub nodes: Vec<ImportedNode>,
+    /// Meshes, referenced by index from [`ImportedNode::mesh`]; one mesh may be used by
+    /// several nodes (instancing).
+    pub meshes: Vec<ImportedMesh>,
+    /// Problems that did not stop the import (dropped faces, missing material files).
+    pub warnings: Vec<ImportWarning>,
+}
+
+/// One node of an [`ImportedScene`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImportedNode {
+    /// Node name, unique among its siblings is not guaranteed.
+    pub name: String,
+    /// Index of the parent in [`ImportedScene::nodes`]; it is always smaller than this
+    /// node's own index. `None` for a root.
+    pub parent: Option<usize>,
+    /// Local translation (parent_from_local = T * R * S).
+    pub translation: DVec3,
+    /// Local rotation, a unit quaternion.
+    pub rotation: DQuat,
+    /// Local scale; may be non-uniform or negative.
+    pub scale: DVec3,
+    /// Index into [`ImportedScene::meshes`], if the node carries geometry.
+    pub mesh: Option<usize>,
+    /// Whether the node is shown.
+    pub visible: bool,
+}
+
+/// Triangle geometry in the local space of the nodes that use it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImportedMesh {
+    /// Mesh name (the OBJ group or glTF mesh name).
+    pub name: String,
+    /// Vertex positions, all finite.
+    pub positions: Vec<Vec3>,
+    /// Three indices per triangle, each `< positions.len()`, in file order after
+    /// triangulation (triangle index = position in this list / 3).
+    pub indices: Vec<u32>,
+    /// Per-vertex normals (same length as `positions`), when the file has them or they
+    /// were computed.
+    pub normals: Option<Vec<Vec3>>,
+    /// Linear RGBA base colour (diffuse colour of the material), components in [0, 1].
+    pub color: [f32; 4],
+}
+
+/// A problem in the input that the importer worked around.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ImportWarning {
+    /// The file the problem is in.
+    pub path: PathBuf,
+    /// 1-based line for text formats, when known.
+    pub line: Option<usize>,
+    /// What was wrong and what was done about it.
+    pub message: String,
+}
+
+impl std::fmt::Display for ImportWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.line {
+            Some(line) => write!(f, "{}:{}: {}", self.path.display(), line, self.message),
+            None => write!(f, "{}: {}", self.path.display(), self.message),
+        }
+    }
+}
+
+/// Why a file could not be imported.
+#[derive(Debug, thiserror::Error)]
+pub enum ImportError {
+    /// The file could not be read.
+    #[error("{}: cannot read: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A text file (OBJ, MTL) has an error on a line.
+    #[error("{}:{line}: {message}", path.display())]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A glTF file has an error at a JSON pointer (or a byte offset in a .glb).
+    #[error("{}: {pointer}: {message}", path.display())]
+    Gltf {
+        /// The file.
+        path: PathBuf,
+        /// JSON pointer such as `/nodes/3/mesh`, or `byte 1024` for binary chunks.
+        pointer: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The file extension is not one riss reads.
+    #[error("{}: unsupported file type (expected .obj, .gltf or .glb)", path.display())]
+    UnsupportedFormat {
+        /// The file.
+        path: PathBuf,
+    },
+}
+
+/// Imports a scene file, choosing the importer by extension (`.obj`, `.gltf`, `.glb`,
+/// case-insensitive).
+pub fn import_file(path: &Path) -> Result<ImportedScene, ImportError> {
+    let extension = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match extension.as_deref() {
+        Some("obj") => obj::import_obj(path),
+        Some("gltf") | Some("glb") => gltf::import_gltf(path),
+        _ => Err(ImportError::UnsupportedFormat {
+            path: path.to_path_buf(),
+        }),
+    }
+}
