@@ -52,7 +52,10 @@ fn slab_test(min: DVec3, max: DVec3, ray: &Ray, t_limit: f64) -> Option<RayInter
             }
         }
     }
-    Some(RayInterval { t_enter: t_min, t_exit: t_max })
+    Some(RayInterval {
+        t_enter: t_min,
+        t_exit: t_max,
+    })
 }
 
 macro_rules! aabb_type {
@@ -174,7 +177,10 @@ aabb_type!(
 impl Aabb {
     /// The same box in f64.
     pub fn as_daabb(&self) -> DAabb {
-        DAabb { min: self.min.as_dvec3(), max: self.max.as_dvec3() }
+        DAabb {
+            min: self.min.as_dvec3(),
+            max: self.max.as_dvec3(),
+        }
     }
 }
 
@@ -193,9 +199,16 @@ impl DAabb {
             if (y as f64) < x { y.next_up() } else { y }
         };
         Aabb {
-            min: Vec3::new(round_down(self.min.x), round_down(self.min.y), round_down(self.min.z)),
-            max: Vec3::new(round_up(self.max.x), round_up(self.max.y), round_up(self.max.z)),
+            min: Vec3::new(
+                round_down(self.min.x),
+                round_down(self.min.y),
+                round_down(self.min.z),
+            ),
+            max: Vec3::new(
+                round_up(self.max.x),
+                round_up(self.max.y),
+                round_up(self.max.z),
+            ),
         }
     }
 }
-

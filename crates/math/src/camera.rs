@@ -3,8 +3,7 @@
 use glam::{DMat4, DVec2, DVec3, DVec4};
 
 use crate::{
-    DepthRange, MathError, Ray, Viewport, frustum_gl, frustum_zo, orthographic_gl,
-    orthographic_zo,
+    DepthRange, MathError, Ray, Viewport, frustum_gl, frustum_zo, orthographic_gl, orthographic_zo,
 };
 
 /// Relative size of |f x up| below which `up` counts as parallel to the view direction.
@@ -22,7 +21,9 @@ pub fn look_at(eye: DVec3, center: DVec3, up: DVec3) -> Result<DMat4, MathError>
     if !(eye.is_finite() && center.is_finite() && up.is_finite()) {
         return Err(MathError::NonFinite);
     }
-    let forward = (center - eye).try_normalize().ok_or(MathError::EyeAtCenter)?;
+    let forward = (center - eye)
+        .try_normalize()
+        .ok_or(MathError::EyeAtCenter)?;
     let up_length = up.length();
     let side = forward.cross(up);
     if up_length == 0.0 || side.length() <= PARALLEL_EPSILON * up_length {
@@ -71,8 +72,13 @@ pub fn look_at_chapter(eye: DVec3, center: DVec3, up: DVec3) -> Result<DMat4, Ma
     if !(eye.is_finite() && center.is_finite() && up.is_finite()) {
         return Err(MathError::NonFinite);
     }
-    let w = (center - eye).try_normalize().ok_or(MathError::EyeAtCenter)?;
-    let u = up.cross(w).try_normalize().ok_or(MathError::UpParallelToView)?;
+    let w = (center - eye)
+        .try_normalize()
+        .ok_or(MathError::EyeAtCenter)?;
+    let u = up
+        .cross(w)
+        .try_normalize()
+        .ok_or(MathError::UpParallelToView)?;
     let v = w.cross(u);
     Ok(DMat4::from_cols(
         DVec4::new(u.x, v.x, w.x, 0.0),
@@ -147,7 +153,9 @@ impl Camera {
             }
             Projection::Orthographic { height, near, far } => {
                 if !(height > 0.0) {
-                    return Err(MathError::InvalidProjection("orthographic height must be > 0"));
+                    return Err(MathError::InvalidProjection(
+                        "orthographic height must be > 0",
+                    ));
                 }
                 let top = height * 0.5;
                 let right = top * aspect;
@@ -168,7 +176,9 @@ impl Camera {
 
     /// Unit view direction, center - eye normalised.
     pub fn forward(&self) -> Result<DVec3, MathError> {
-        (self.center - self.eye).try_normalize().ok_or(MathError::EyeAtCenter)
+        (self.center - self.eye)
+            .try_normalize()
+            .ok_or(MathError::EyeAtCenter)
     }
 
     /// Whether the projection is orthographic.

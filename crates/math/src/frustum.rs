@@ -31,7 +31,10 @@ impl Frustum {
     /// r3 + r2 for z in [-1, 1] ([`DepthRange::NegativeOneToOne`]) or r2 alone for z in
     /// [0, 1] ([`DepthRange::ZeroToOne`]). Works for perspective and orthographic
     /// matrices alike.
-    pub fn from_clip_from_world(clip_from_world: &DMat4, depth: DepthRange) -> Result<Self, MathError> {
+    pub fn from_clip_from_world(
+        clip_from_world: &DMat4,
+        depth: DepthRange,
+    ) -> Result<Self, MathError> {
         let m = clip_from_world;
         let (r0, r1, r2, r3) = (m.row(0), m.row(1), m.row(2), m.row(3));
         let near = match depth {

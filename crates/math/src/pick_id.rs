@@ -27,29 +27,42 @@ impl PickId {
     /// Errors if either part does not fit.
     pub fn to_rgb24(self) -> Result<[u8; 3], MathError> {
         if self.node > Self::RGB24_MAX_NODE || self.triangle > Self::RGB24_MAX_TRIANGLE {
-            return Err(MathError::PickIdOverflow { node: self.node, triangle: self.triangle });
+            return Err(MathError::PickIdOverflow {
+                node: self.node,
+                triangle: self.triangle,
+            });
         }
-        Ok([(self.node + 1) as u8, (self.triangle >> 8) as u8, self.triangle as u8])
+        Ok([
+            (self.node + 1) as u8,
+            (self.triangle >> 8) as u8,
+            self.triangle as u8,
+        ])
     }
 
     /// Decodes [`PickId::to_rgb24`]; `None` for the background (R = 0).
     pub fn from_rgb24(rgb: [u8; 3]) -> Option<Self> {
         let node = u32::from(rgb[0]).checked_sub(1)?;
-        Some(Self { node, triangle: (u32::from(rgb[1]) << 8) | u32::from(rgb[2]) })
+        Some(Self {
+            node,
+            triangle: (u32::from(rgb[1]) << 8) | u32::from(rgb[2]),
+        })
     }
 
     /// The 32-bit integer encoding for an `Rg32Uint` target: [node + 1, triangle]. Errors
     /// only for node = u32::MAX.
     pub fn to_rg32(self) -> Result<[u32; 2], MathError> {
-        let node = self
-            .node
-            .checked_add(1)
-            .ok_or(MathError::PickIdOverflow { node: self.node, triangle: self.triangle })?;
+        let node = self.node.checked_add(1).ok_or(MathError::PickIdOverflow {
+            node: self.node,
+            triangle: self.triangle,
+        })?;
         Ok([node, self.triangle])
     }
 
     /// Decodes [`PickId::to_rg32`]; `None` for the background (first channel 0).
     pub fn from_rg32(value: [u32; 2]) -> Option<Self> {
-        Some(Self { node: value[0].checked_sub(1)?, triangle: value[1] })
+        Some(Self {
+            node: value[0].checked_sub(1)?,
+            triangle: value[1],
+        })
     }
 }

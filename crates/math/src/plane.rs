@@ -20,8 +20,14 @@ impl Plane {
         if !(a.is_finite() && b.is_finite() && c.is_finite()) {
             return Err(MathError::NonFinite);
         }
-        let normal = (b - a).cross(c - a).try_normalize().ok_or(MathError::CollinearPoints)?;
-        Ok(Self { normal, d: normal.dot(a) })
+        let normal = (b - a)
+            .cross(c - a)
+            .try_normalize()
+            .ok_or(MathError::CollinearPoints)?;
+        Ok(Self {
+            normal,
+            d: normal.dot(a),
+        })
     }
 
     /// The plane n . X = d. `normal` need not be unit length: both n and d are divided by
@@ -34,16 +40,24 @@ impl Plane {
         if !(length.is_finite() && length > 0.0) {
             return Err(MathError::DegenerateDirection);
         }
-        Ok(Self { normal: normal / length, d: d / length })
+        Ok(Self {
+            normal: normal / length,
+            d: d / length,
+        })
     }
 
     /// The plane through `point` with the given normal (normalised here).
     pub fn from_normal_point(normal: DVec3, point: DVec3) -> Result<Self, MathError> {
-        let normal = normal.try_normalize().ok_or(MathError::DegenerateDirection)?;
+        let normal = normal
+            .try_normalize()
+            .ok_or(MathError::DegenerateDirection)?;
         if !point.is_finite() {
             return Err(MathError::NonFinite);
         }
-        Ok(Self { normal, d: normal.dot(point) })
+        Ok(Self {
+            normal,
+            d: normal.dot(point),
+        })
     }
 
     /// The unit normal.
@@ -63,7 +77,10 @@ impl Plane {
 
     /// The same plane facing the other way.
     pub fn flipped(&self) -> Self {
-        Self { normal: -self.normal, d: -self.d }
+        Self {
+            normal: -self.normal,
+            d: -self.d,
+        }
     }
 
     /// Ray parameter of the intersection, t = (d - n . o) / (n . dir), if t >= 0.

@@ -78,7 +78,12 @@ pub fn orthographic_gl(l: f64, r: f64, b: f64, t: f64, n: f64, f: f64) -> Result
         DVec4::new(2.0 / (r - l), 0.0, 0.0, 0.0),
         DVec4::new(0.0, 2.0 / (t - b), 0.0, 0.0),
         DVec4::new(0.0, 0.0, -2.0 / (f - n), 0.0),
-        DVec4::new(-(r + l) / (r - l), -(t + b) / (t - b), -(f + n) / (f - n), 1.0),
+        DVec4::new(
+            -(r + l) / (r - l),
+            -(t + b) / (t - b),
+            -(f + n) / (f - n),
+            1.0,
+        ),
     ))
 }
 
@@ -97,7 +102,9 @@ pub fn orthographic_zo(l: f64, r: f64, b: f64, t: f64, n: f64, f: f64) -> Result
 fn check_frustum(l: f64, r: f64, b: f64, t: f64, n: f64, f: f64) -> Result<(), MathError> {
     check_box(l, r, b, t, n, f)?;
     if n <= 0.0 || f <= 0.0 {
-        return Err(MathError::InvalidProjection("perspective near and far must be > 0"));
+        return Err(MathError::InvalidProjection(
+            "perspective near and far must be > 0",
+        ));
     }
     Ok(())
 }
@@ -116,7 +123,12 @@ pub fn frustum_gl(l: f64, r: f64, b: f64, t: f64, n: f64, f: f64) -> Result<DMat
     Ok(DMat4::from_cols(
         DVec4::new(2.0 * n / (r - l), 0.0, 0.0, 0.0),
         DVec4::new(0.0, 2.0 * n / (t - b), 0.0, 0.0),
-        DVec4::new((r + l) / (r - l), (t + b) / (t - b), -(f + n) / (f - n), -1.0),
+        DVec4::new(
+            (r + l) / (r - l),
+            (t + b) / (t - b),
+            -(f + n) / (f - n),
+            -1.0,
+        ),
         DVec4::new(0.0, 0.0, -2.0 * f * n / (f - n), 0.0),
     ))
 }

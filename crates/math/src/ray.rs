@@ -21,7 +21,9 @@ impl Ray {
         if !origin.is_finite() {
             return Err(MathError::NonFinite);
         }
-        let direction = direction.try_normalize().ok_or(MathError::DegenerateDirection)?;
+        let direction = direction
+            .try_normalize()
+            .ok_or(MathError::DegenerateDirection)?;
         Ok(Self { origin, direction })
     }
 
@@ -117,7 +119,9 @@ impl Line {
         if !point.is_finite() {
             return Err(MathError::NonFinite);
         }
-        let direction = direction.try_normalize().ok_or(MathError::DegenerateDirection)?;
+        let direction = direction
+            .try_normalize()
+            .ok_or(MathError::DegenerateDirection)?;
         Ok(Self { point, direction })
     }
 

@@ -45,8 +45,14 @@ impl Sphere {
             }
         }
         // Rounding in the growth steps can leave a point a few ulps outside.
-        let max_distance = points.iter().map(|p| p.distance(center)).fold(radius, f64::max);
-        Some(Self { center, radius: max_distance })
+        let max_distance = points
+            .iter()
+            .map(|p| p.distance(center))
+            .fold(radius, f64::max);
+        Some(Self {
+            center,
+            radius: max_distance,
+        })
     }
 
     /// Whether `point` is inside or on the sphere.

@@ -26,7 +26,12 @@ pub struct Viewport {
 impl Viewport {
     /// A viewport at (x, y) with the given size.
     pub fn new(x: f64, y: f64, width: f64, height: f64) -> Self {
-        Self { x, y, width, height }
+        Self {
+            x,
+            y,
+            width,
+            height,
+        }
     }
 
     /// A viewport covering a whole `width` x `height` target.
@@ -38,7 +43,10 @@ impl Viewport {
         if !(self.x.is_finite() && self.y.is_finite()) {
             return Err(MathError::NonFinite);
         }
-        if !(self.width > 0.0 && self.height > 0.0 && self.width.is_finite() && self.height.is_finite())
+        if !(self.width > 0.0
+            && self.height > 0.0
+            && self.width.is_finite()
+            && self.height.is_finite())
         {
             return Err(MathError::EmptyViewport);
         }

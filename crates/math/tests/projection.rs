@@ -23,7 +23,10 @@ fn assert_mat_close(actual: DMat4, expected: [[f64; 4]; 4], tolerance: f64) {
 
 fn assert_matches_glam(actual: DMat4, glam: Mat4) {
     // glam computes in f32: compare relative to the magnitude of each entry.
-    let scale = actual.to_cols_array().iter().fold(1.0_f64, |m, x| m.max(x.abs()));
+    let scale = actual
+        .to_cols_array()
+        .iter()
+        .fold(1.0_f64, |m, x| m.max(x.abs()));
     assert_mat_close(actual, glam.as_dmat4().to_cols_array_2d(), 1e-6 * scale);
 }
 
@@ -69,12 +72,23 @@ fn perspective_matches_glam_test_vectors() {
     let gl = perspective_gl(fovy, 2.0, 5.0, 15.0).unwrap();
     assert_mat_close(
         gl,
-        [[0.5, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, -2.0, -1.0], [0.0, 0.0, -15.0, 0.0]],
+        [
+            [0.5, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, -2.0, -1.0],
+            [0.0, 0.0, -15.0, 0.0],
+        ],
         1e-12,
     );
     let close = |a: DVec4, b: DVec4| (a - b).abs().max_element() < 1e-12;
-    assert!(close(gl * DVec4::new(5.0, 5.0, -15.0, 1.0), DVec4::new(2.5, 5.0, 15.0, 15.0)));
-    assert!(close(gl * DVec4::new(5.0, 5.0, -5.0, 1.0), DVec4::new(2.5, 5.0, -5.0, 5.0)));
+    assert!(close(
+        gl * DVec4::new(5.0, 5.0, -15.0, 1.0),
+        DVec4::new(2.5, 5.0, 15.0, 15.0)
+    ));
+    assert!(close(
+        gl * DVec4::new(5.0, 5.0, -5.0, 1.0),
+        DVec4::new(2.5, 5.0, -5.0, 5.0)
+    ));
     let zo = perspective_zo(fovy, 2.0, 5.0, 15.0).unwrap();
     let far = zo * DVec4::new(5.0, 5.0, -15.0, 1.0);
     let near = zo * DVec4::new(5.0, 5.0, -5.0, 1.0);
@@ -132,7 +146,12 @@ fn frustum_matches_glm_and_closed_form() {
         [
             [2.0 * n / (r - l), 0.0, 0.0, 0.0],
             [0.0, 2.0 * n / (t - b), 0.0, 0.0],
-            [(r + l) / (r - l), (t + b) / (t - b), -(f + n) / (f - n), -1.0],
+            [
+                (r + l) / (r - l),
+                (t + b) / (t - b),
+                -(f + n) / (f - n),
+                -1.0,
+            ],
             [0.0, 0.0, -2.0 * f * n / (f - n), 0.0],
         ],
         1e-15,
@@ -140,7 +159,10 @@ fn frustum_matches_glm_and_closed_form() {
     // The near rectangle's corners land on the NDC corners in both conventions.
     for (m, z0) in [(m, -1.0), (frustum_zo(l, r, b, t, n, f).unwrap(), 0.0)] {
         let p = m.project_point3(glam::DVec3::new(l, b, -n));
-        assert!((p - glam::DVec3::new(-1.0, -1.0, z0)).abs().max_element() < 1e-12, "{p}");
+        assert!(
+            (p - glam::DVec3::new(-1.0, -1.0, z0)).abs().max_element() < 1e-12,
+            "{p}"
+        );
         let q = m.project_point3(glam::DVec3::new(r * f / n, t * f / n, -f));
         assert!((q - glam::DVec3::ONE).abs().max_element() < 1e-12, "{q}");
     }
@@ -159,25 +181,62 @@ fn orthographic_matches_glam_test_vectors() {
     let gl = orthographic_gl(-10.0, 10.0, -5.0, 5.0, 0.0, -10.0).unwrap();
     assert_mat_close(
         gl,
-        [[0.1, 0.0, 0.0, 0.0], [0.0, 0.2, 0.0, 0.0], [0.0, 0.0, 0.2, 0.0], [0.0, 0.0, -1.0, 1.0]],
+        [
+            [0.1, 0.0, 0.0, 0.0],
+            [0.0, 0.2, 0.0, 0.0],
+            [0.0, 0.0, 0.2, 0.0],
+            [0.0, 0.0, -1.0, 1.0],
+        ],
         1e-12,
     );
-    assert!((gl * DVec4::new(5.0, 5.0, -5.0, 1.0) - DVec4::new(0.5, 1.0, -2.0, 1.0)).abs().max_element() < 1e-12);
+    assert!(
+        (gl * DVec4::new(5.0, 5.0, -5.0, 1.0) - DVec4::new(0.5, 1.0, -2.0, 1.0))
+            .abs()
+            .max_element()
+            < 1e-12
+    );
     let zo = orthographic_zo(-10.0, 10.0, -5.0, 5.0, -10.0, 10.0).unwrap();
-    assert!((zo * DVec4::new(5.0, 5.0, -5.0, 1.0) - DVec4::new(0.5, 1.0, 0.75, 1.0)).abs().max_element() < 1e-12);
-    assert!((zo * DVec4::new(5.0, 5.0, 5.0, 1.0) - DVec4::new(0.5, 1.0, 0.25, 1.0)).abs().max_element() < 1e-12);
+    assert!(
+        (zo * DVec4::new(5.0, 5.0, -5.0, 1.0) - DVec4::new(0.5, 1.0, 0.75, 1.0))
+            .abs()
+            .max_element()
+            < 1e-12
+    );
+    assert!(
+        (zo * DVec4::new(5.0, 5.0, 5.0, 1.0) - DVec4::new(0.5, 1.0, 0.25, 1.0))
+            .abs()
+            .max_element()
+            < 1e-12
+    );
     // glm/glam [RUN]: the NO range is twice the ZO range around the middle.
     let gl = orthographic_gl(-10.0, 10.0, -5.0, 5.0, -10.0, 10.0).unwrap();
-    assert!((gl * DVec4::new(5.0, 5.0, -5.0, 1.0) - DVec4::new(0.5, 1.0, 0.5, 1.0)).abs().max_element() < 1e-12);
-    assert_matches_glam(gl, gl_proj::orthographic(-10.0, 10.0, -5.0, 5.0, -10.0, 10.0));
-    assert_matches_glam(zo, dx_proj::orthographic(-10.0, 10.0, -5.0, 5.0, -10.0, 10.0));
+    assert!(
+        (gl * DVec4::new(5.0, 5.0, -5.0, 1.0) - DVec4::new(0.5, 1.0, 0.5, 1.0))
+            .abs()
+            .max_element()
+            < 1e-12
+    );
+    assert_matches_glam(
+        gl,
+        gl_proj::orthographic(-10.0, 10.0, -5.0, 5.0, -10.0, 10.0),
+    );
+    assert_matches_glam(
+        zo,
+        dx_proj::orthographic(-10.0, 10.0, -5.0, 5.0, -10.0, 10.0),
+    );
 }
 
 #[test]
 fn orthographic_matches_directxmath_closed_form() {
     // XMMatrixOrthographicRH(w, h, n, f): m00 = 2/w, m11 = 2/h, m22 = 1/(n-f), m32 = n/(n-f).
     for (w, h) in [(1.0, 1.0), (10.0, 10.0), (3.0, 2.0), (0.2, 0.5)] {
-        for (n, f) in [(0.0, 1.0), (1.0, -1.0), (-1.0, 10.0), (5.0, 1000.0), (0.01, 0.02)] {
+        for (n, f) in [
+            (0.0, 1.0),
+            (1.0, -1.0),
+            (-1.0, 10.0),
+            (5.0, 1000.0),
+            (0.01, 0.02),
+        ] {
             let m = orthographic_zo(-w / 2.0, w / 2.0, -h / 2.0, h / 2.0, n, f).unwrap();
             let expected = [
                 [2.0 / w, 0.0, 0.0, 0.0],
