@@ -65,9 +65,10 @@ pub fn look_at_or_fallback(eye: DVec3, center: DVec3, up: DVec3) -> Result<DMat4
 /// u = normalize(up x w) (that is, u = v x w with v the up direction) and v = w x u,
 /// with rows (u, v, w) and translation -R eye.
 ///
-/// The view direction maps to **+z** here (a left-handed view space), unlike
-/// [`look_at`], whose view direction maps to -z. It exists to document and test that
-/// difference; riss uses [`look_at`].
+/// The view direction maps to **+z** here, unlike [`look_at`], whose view direction maps
+/// to -z. The frame is still right-handed: it is [`look_at`]'s turned half way about the
+/// view y axis (u = -s, v = u, w = f), so screen x points the other way. It exists to
+/// document and test that difference; riss uses [`look_at`].
 pub fn look_at_chapter(eye: DVec3, center: DVec3, up: DVec3) -> Result<DMat4, MathError> {
     if !(eye.is_finite() && center.is_finite() && up.is_finite()) {
         return Err(MathError::NonFinite);

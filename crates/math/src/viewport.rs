@@ -4,7 +4,7 @@
 //! y down; pixel (i, j) covers [i, i + 1) x [j, j + 1) and has its centre at
 //! (i + 0.5, j + 0.5). A viewport is any rectangle of the target, so the four views of
 //! riss are four viewports of one image. glm's `project`/`unProject` use a bottom-left
-//! origin instead: y_glm = viewport.y_bottom + height - y_riss.
+//! origin instead: y_glm = H - y_riss, with H the height of the whole target.
 
 use glam::{DMat4, DVec2, DVec3, DVec4};
 

@@ -1,5 +1,54 @@
-//! riss-scene: the scene graph of riss (nodes with local transforms, shared meshes with
-//! BVHs, per-node bounding boxes), importers for OBJ and glTF, and picking in local object
-//! coordinates through the hierarchy.
+//! riss-scene: the scene graph of riss.
+//!
+//! - Nodes live in an arena with stable ids ([`NodeId`], never reused), names,
+//!   parent/children, visibility and a local [`Transform`]. World transforms are composed
+//!   in f64 and cached; an edit recomputes only the subtree it changes.
+//! - Meshes ([`Mesh`]: f32 positions in local space, triangles, optional normals, colour)
+//!   are shared between nodes (instancing); each has its local bounding box and an obvhs
+//!   CwBvh built once. Nodes carry world and subtree bounding boxes.
+//! - A top-level BVH over the nodes' world boxes lets a pick test few nodes.
+//! - [`Scene::pick`] / [`Scene::pick_all`] move the world ray into each candidate node's
+//!   local frame and report the hit in local and world coordinates ([`Hit`]).
+//! - Importers for OBJ and glTF ([`import`]), and triangle selection ([`selection`]).
 
 pub mod import;
+mod mesh;
+mod pick;
+mod scene;
+pub mod selection;
+mod transform;
+
+pub use mesh::{Mesh, compute_vertex_normals};
+pub use pick::{Hit, PickOptions};
+pub use scene::{MeshId, Node, NodeId, Scene, SceneStats};
+pub use transform::Transform;
+
+/// Why a scene operation was refused.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum SceneError {
+    /// The node id does not name a live node (it was deleted or never existed).
+    #[error("no node with id {0}")]
+    NoSuchNode(u32),
+    /// The mesh id does not name a mesh of this scene.
+    #[error("no mesh with id {0}")]
+    NoSuchMesh(u32),
+    /// Reparenting would put a node under itself or one of its descendants.
+    #[error("cannot move node {node} under its own descendant {new_parent}")]
+    CycleInHierarchy {
+        /// The node being moved.
+        node: u32,
+        /// The requested parent.
+        new_parent: u32,
+    },
+    /// A transform with NaN or infinite components.
+    #[error("transform of node {0} is not finite")]
+    NonFiniteTransform(u32),
+    /// Mesh data that cannot be used.
+    #[error("mesh {mesh:?}: {message}")]
+    InvalidMesh {
+        /// The mesh name.
+        mesh: String,
+        /// What is wrong.
+        message: String,
+    },
+}

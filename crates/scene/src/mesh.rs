@@ -1,0 +1,296 @@
+//! Triangle meshes in local coordinates, each with its bounding box and BVH.
+
+use glam::{DVec3, Vec3, Vec3A};
+use obvhs::{
+    aabb::Aabb as BvhAabb,
+    bvh2::reinsertion::ReinsertionOptimizer,
+    cwbvh::{CwBvh, bvh2_to_cwbvh::bvh2_to_cwbvh},
+    ploc::{PlocBuilder, PlocSearchDistance, SortPrecision},
+    ray::Ray as BvhRay,
+};
+use riss_math::{Aabb, Ray, TriangleHit, WatertightRay};
+
+use crate::SceneError;
+
+/// obvhs's CwBvh traversal keeps a fixed stack of 32 entries and silently overwrites
+/// its top entry when it is full, which would drop hits. A BVH deeper than this is not
+/// traversed; the mesh is searched triangle by triangle instead (correct, slower).
+pub(crate) const MAX_TRAVERSAL_DEPTH: u32 = 28;
+
+/// Triangles at most this many: a BVH costs more than it saves.
+const BRUTE_FORCE_TRIANGLES: usize = 8;
+
+/// A triangle mesh: f32 positions in local space, triangles as index triples, optional
+/// normals, a colour; with its local bounding box and a BVH built once.
+pub struct Mesh {
+    name: String,
+    positions: Vec<Vec3>,
+    triangles: Vec<[u32; 3]>,
+    normals: Option<Vec<Vec3>>,
+    color: [f32; 4],
+    local_aabb: Aabb,
+    bvh: Option<CwBvh>,
+}
+
+impl std::fmt::Debug for Mesh {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Mesh")
+            .field("name", &self.name)
+            .field("vertices", &self.positions.len())
+            .field("triangles", &self.triangles.len())
+            .field("local_aabb", &self.local_aabb)
+            .finish()
+    }
+}
+
+impl Mesh {
+    /// Builds a mesh and its BVH. `indices` holds three vertex indices per triangle.
+    ///
+    /// Errors: a non-finite position, an index out of range, an index count that is not
+    /// a multiple of three, or normals whose count differs from the positions'.
+    pub fn new(
+        name: impl Into<String>,
+        positions: Vec<Vec3>,
+        indices: &[u32],
+        normals: Option<Vec<Vec3>>,
+        color: [f32; 4],
+    ) -> Result<Self, SceneError> {
+        let name = name.into();
+        if let Some(index) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(SceneError::InvalidMesh {
+                mesh: name,
+                message: format!("position {index} is not finite"),
+            });
+        }
+        if indices.len() % 3 != 0 {
+            return Err(SceneError::InvalidMesh {
+                mesh: name,
+                message: format!("{} indices is not a multiple of 3", indices.len()),
+            });
+        }
+        if let Some(bad) = indices.iter().find(|&&i| i as usize >= positions.len()) {
+            return Err(SceneError::InvalidMesh {
+                mesh: name,
+                message: format!("index {bad} out of range for {} vertices", positions.len()),
+            });
+        }
+        if let Some(n) = &normals {
+            if n.len() != positions.len() {
+                return Err(SceneError::InvalidMesh {
+                    mesh: name,
+                    message: format!("{} normals for {} vertices", n.len(), positions.len()),
+                });
+            }
+        }
+        let triangles: Vec<[u32; 3]> =
+            indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
+        let local_aabb = Aabb::from_points(
+            triangles.iter().flat_map(|t| t.iter().map(|&i| positions[i as usize])),
+        );
+        let mut mesh = Self { name, positions, triangles, normals, color, local_aabb, bvh: None };
+        mesh.bvh = mesh.build_bvh();
+        Ok(mesh)
+    }
+
+    fn build_bvh(&self) -> Option<CwBvh> {
+        if self.triangles.len() <= BRUTE_FORCE_TRIANGLES {
+            return None;
+        }
+        let boxes: Vec<BvhAabb> = self
+            .triangles
+            .iter()
+            .map(|&[a, b, c]| {
+                let (a, b, c) = (self.vertex(a), self.vertex(b), self.vertex(c));
+                BvhAabb::new(a.min(b).min(c).into(), a.max(b).max(c).into())
+            })
+            .collect();
+        // The steps of obvhs's build_cwbvh, without its debug-build validation, which
+        // panics (rather than erring) on a BVH deeper than its traversal stack.
+        let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
+            PlocSearchDistance::Minimum,
+            &boxes,
+            (0..boxes.len() as u32).collect(),
+            SortPrecision::U64,
+            1,
+        );
+        ReinsertionOptimizer::default().run(&mut bvh2, 0.25, None);
+        let bvh = bvh2_to_cwbvh(&bvh2, 3, true, false);
+        (cwbvh_depth(&bvh) < MAX_TRAVERSAL_DEPTH).then_some(bvh)
+    }
+
+    /// The mesh name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Vertex positions in local space.
+    pub fn positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+
+    /// Triangles as vertex index triples, in file order (triangle index = position here).
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+
+    /// Per-vertex normals, if any.
+    pub fn normals(&self) -> Option<&[Vec3]> {
+        self.normals.as_deref()
+    }
+
+    /// Linear RGBA colour.
+    pub fn color(&self) -> [f32; 4] {
+        self.color
+    }
+
+    /// Number of triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// The bounding box of the vertices that triangles use, in local space.
+    pub fn local_aabb(&self) -> Aabb {
+        self.local_aabb
+    }
+
+    /// Whether picking uses a BVH (false for tiny meshes, and for the pathological case of
+    /// a BVH deeper than obvhs can traverse).
+    pub fn has_bvh(&self) -> bool {
+        self.bvh.is_some()
+    }
+
+    /// Number of CwBvh nodes (0 without a BVH).
+    pub fn bvh_node_count(&self) -> usize {
+        self.bvh.as_ref().map_or(0, |b| b.nodes.len())
+    }
+
+    /// Bytes held by this mesh (positions, triangles, normals, BVH), for memory reports.
+    pub fn heap_bytes(&self) -> usize {
+        let bvh = self.bvh.as_ref().map_or(0, |b| {
+            b.nodes.capacity() * size_of::<obvhs::cwbvh::node::CwBvhNode>()
+                + b.primitive_indices.capacity() * 4
+        });
+        self.positions.capacity() * 12
+            + self.triangles.capacity() * 12
+            + self.normals.as_ref().map_or(0, |n| n.capacity() * 12)
+            + self.name.capacity()
+            + bvh
+    }
+
+    fn vertex(&self, index: u32) -> Vec3 {
+        self.positions[index as usize]
+    }
+
+    /// The corners of triangle `triangle` in f64.
+    pub fn triangle_vertices(&self, triangle: usize) -> [DVec3; 3] {
+        let [a, b, c] = self.triangles[triangle];
+        [self.vertex(a).as_dvec3(), self.vertex(b).as_dvec3(), self.vertex(c).as_dvec3()]
+    }
+
+    /// Tests one triangle with the watertight test.
+    fn test_triangle(&self, ray: &WatertightRay, triangle: usize, t_max: f64) -> Option<TriangleHit> {
+        let [a, b, c] = self.triangle_vertices(triangle);
+        ray.intersect(a, b, c, t_max)
+    }
+
+    /// Calls `visit` for every triangle the local ray hits with t in [t_min, t_max]
+    /// (local units). `visit` returns the new t_max (nearest-hit search shrinks it; an
+    /// all-hits search returns it unchanged).
+    pub(crate) fn raycast(
+        &self,
+        ray: &Ray,
+        t_min: f64,
+        t_max: f64,
+        mut visit: impl FnMut(usize, TriangleHit) -> f64,
+    ) {
+        let Some(box_range) = self.local_aabb.intersect_ray(ray, t_max) else {
+            return;
+        };
+        if box_range.t_exit < t_min {
+            return;
+        }
+        let watertight = WatertightRay::new(ray);
+        let mut t_max = t_max;
+        let Some(bvh) = &self.bvh else {
+            for triangle in 0..self.triangles.len() {
+                if let Some(hit) = self.test_triangle(&watertight, triangle, t_max) {
+                    if hit.t >= t_min {
+                        t_max = visit(triangle, hit);
+                    }
+                }
+            }
+            return;
+        };
+        // Start the f32 traversal ray where it enters the mesh box, so that its rounding
+        // is relative to the mesh's size, not to the distance of the camera. A small step
+        // back keeps triangles on the box face.
+        let extent = self.local_aabb.size().max_element() as f64;
+        let start = (box_range.t_enter.max(t_min) - 1e-3 * extent).max(0.0);
+        let origin = ray.at(start);
+        let direction = ray.direction();
+        let bvh_ray = BvhRay::new(
+            Vec3A::new(origin.x as f32, origin.y as f32, origin.z as f32),
+            Vec3A::new(direction.x as f32, direction.y as f32, direction.z as f32),
+            0.0,
+            f32::INFINITY,
+        );
+        let mut hit_record = obvhs::ray::RayHit::none();
+        bvh.ray_traverse(bvh_ray, &mut hit_record, |_, slot| {
+            let triangle = bvh.primitive_indices[slot] as usize;
+            if let Some(hit) = self.test_triangle(&watertight, triangle, t_max) {
+                if hit.t >= t_min {
+                    t_max = visit(triangle, hit);
+                }
+            }
+            // obvhs prunes boxes beyond the returned distance (in its shifted frame);
+            // round up and widen so that boxes touching the current best are still
+            // entered (ties on shared edges are resolved by the caller).
+            if t_max.is_finite() {
+                let local = (t_max - start) as f32;
+                local.next_up() + 1e-6 * extent as f32 + local.abs() * 1e-6
+            } else {
+                f32::INFINITY
+            }
+        });
+    }
+}
+
+/// Depth of a CwBvh (root = 0), walked with an explicit stack.
+pub(crate) fn cwbvh_depth(bvh: &CwBvh) -> u32 {
+    if bvh.nodes.is_empty() {
+        return 0;
+    }
+    let mut max_depth = 0;
+    let mut stack = vec![(0usize, 0u32)];
+    while let Some((index, depth)) = stack.pop() {
+        max_depth = max_depth.max(depth);
+        let node = &bvh.nodes[index];
+        for child in 0..8 {
+            let meta = node.child_meta[child];
+            if meta == 0 || node.imask & (1 << child) == 0 {
+                continue;
+            }
+            let slot = (meta & 0b11111) as u32 - 24;
+            let relative = (node.imask as u32 & !(u32::MAX << slot)).count_ones();
+            stack.push((node.child_base_idx as usize + relative as usize, depth + 1));
+        }
+    }
+    max_depth
+}
+
+/// Area-weighted vertex normals: each triangle adds its unnormalised normal (twice its
+/// area) to its corners; zero-area triangles add nothing. A vertex no triangle with area
+/// touches gets +Z, so that the result is always unit length and never NaN.
+pub fn compute_vertex_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
+    let mut sums = vec![DVec3::ZERO; positions.len()];
+    for t in indices.chunks_exact(3) {
+        let [a, b, c] = [t[0], t[1], t[2]].map(|i| positions[i as usize].as_dvec3());
+        let n = (b - a).cross(c - a);
+        if n.is_finite() {
+            for &i in t {
+                sums[i as usize] += n;
+            }
+        }
+    }
+    sums.into_iter().map(|n| n.try_normalize().unwrap_or(DVec3::Z).as_vec3()).collect()
+}

@@ -1,0 +1,258 @@
+//! Picking in local object coordinates through the hierarchy.
+
+use glam::{DVec3, Vec3A};
+use riss_math::{Plane, Ray, TriangleHit};
+
+use crate::{Mesh, Node, NodeId, Scene};
+
+/// Options of a pick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PickOptions {
+    /// A section plane: hits on its front side (signed distance > 0, the side its normal
+    /// points to, towards the viewer) are ignored, so a view can look inside a
+    /// construction. `None` keeps everything.
+    pub clip_plane: Option<Plane>,
+    /// Hits farther than this (world units along the ray) are ignored.
+    pub max_distance: f64,
+}
+
+impl Default for PickOptions {
+    fn default() -> Self {
+        Self { clip_plane: None, max_distance: f64::INFINITY }
+    }
+}
+
+/// Where a pick ray hit the scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Hit {
+    /// The node hit.
+    pub node: NodeId,
+    /// The node's path from the root (`root/arm/hand`).
+    pub path: String,
+    /// The triangle's index in the node's mesh (file order).
+    pub triangle: u32,
+    /// Distance along the world ray (world units; the ray's direction is unit length).
+    pub t: f64,
+    /// The hit point in world coordinates.
+    pub point_world: DVec3,
+    /// The hit point in the node's local coordinates (u A + v B + w C of the local
+    /// vertices, so it lies exactly on the triangle).
+    pub point_local: DVec3,
+    /// Barycentric (u, v, w) of the hit: P = u A + v B + w C.
+    pub barycentric: DVec3,
+    /// Unit geometric normal (b - a) x (c - a) in local coordinates.
+    pub normal_local: DVec3,
+    /// Unit geometric normal in world coordinates: the local normal times the inverse
+    /// transpose of world_from_local, normalised (correct under non-uniform scale, and
+    /// on the same side of the surface as the local normal under mirroring).
+    pub normal_world: DVec3,
+    /// Whether the ray hit the front (counter-clockwise) side.
+    pub front_face: bool,
+}
+
+/// A hit before its path and world data are filled in.
+#[derive(Debug, Clone, Copy)]
+struct RawHit {
+    node: NodeId,
+    triangle: u32,
+    t: f64,
+    hit: TriangleHit,
+}
+
+impl RawHit {
+    /// Nearest first; on an exact tie (a ray through a shared edge or vertex) the lower
+    /// node id, then the lower triangle index, so that the answer does not depend on
+    /// traversal order.
+    fn key(&self) -> (f64, u32, u32) {
+        (self.t, self.node.0, self.triangle)
+    }
+
+    fn before(&self, other: &RawHit) -> bool {
+        let (a, b) = (self.key(), other.key());
+        a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)).is_lt()
+    }
+}
+
+/// The range [t_min, t_max] of the world ray that the options keep; `None` if empty.
+fn kept_range(ray: &Ray, options: &PickOptions) -> Option<(f64, f64)> {
+    let mut range = (0.0, options.max_distance);
+    if let Some(plane) = &options.clip_plane {
+        let start = plane.signed_distance(ray.origin());
+        let slope = plane.normal().dot(ray.direction());
+        // signed distance along the ray: start + t * slope; keep where it is <= 0.
+        if slope == 0.0 {
+            if start > 0.0 {
+                return None;
+            }
+        } else {
+            let t_plane = -start / slope;
+            if slope < 0.0 {
+                range.0 = f64::max(range.0, t_plane);
+            } else {
+                range.1 = f64::min(range.1, t_plane);
+            }
+        }
+    }
+    (range.0 <= range.1).then_some(range)
+}
+
+impl Scene {
+    /// The nearest hit of a world ray, or `None`.
+    pub fn pick(&self, ray: &Ray) -> Option<Hit> {
+        self.pick_with(ray, &PickOptions::default())
+    }
+
+    /// The nearest hit of a world ray with options (section plane, distance limit).
+    pub fn pick_with(&self, ray: &Ray, options: &PickOptions) -> Option<Hit> {
+        let (t_min, t_max) = kept_range(ray, options)?;
+        let mut best: Option<RawHit> = None;
+        let visit_node = |id: NodeId, best: &mut Option<RawHit>| {
+            let limit = best.map_or(t_max, |b| b.t);
+            self.raycast_node(id, ray, t_min, limit, |raw| {
+                if best.is_none_or(|b| raw.before(&b)) {
+                    *best = Some(raw);
+                }
+                best.map_or(t_max, |b| b.t)
+            });
+        };
+        let top = &self.top_level;
+        match &top.bvh {
+            None => {
+                for &id in &top.nodes {
+                    visit_node(id, &mut best);
+                }
+            }
+            Some(bvh) => {
+                let origin = ray.origin() - top.origin;
+                let direction = ray.direction();
+                let bvh_ray = obvhs::ray::Ray::new(
+                    Vec3A::new(origin.x as f32, origin.y as f32, origin.z as f32),
+                    Vec3A::new(direction.x as f32, direction.y as f32, direction.z as f32),
+                    0.0,
+                    f32::INFINITY,
+                );
+                let mut record = obvhs::ray::RayHit::none();
+                bvh.ray_traverse(bvh_ray, &mut record, |_, slot| {
+                    visit_node(top.nodes[bvh.primitive_indices[slot] as usize], &mut best);
+                    // Keep entering boxes that reach the current best distance (ties).
+                    best.map_or(f32::INFINITY, |b| {
+                        let t = b.t as f32;
+                        t.next_up() + t.abs() * 1e-5
+                    })
+                });
+            }
+        }
+        best.map(|raw| self.finish_hit(ray, raw))
+    }
+
+    /// Every hit of a world ray within the options' range, nearest first (repeated
+    /// clicks on the same spot cycle through them).
+    pub fn pick_all(&self, ray: &Ray, options: &PickOptions) -> Vec<Hit> {
+        let Some((t_min, t_max)) = kept_range(ray, options) else { return Vec::new() };
+        let mut hits: Vec<RawHit> = Vec::new();
+        let mut visit_node = |id: NodeId| {
+            self.raycast_node(id, ray, t_min, t_max, |raw| {
+                hits.push(raw);
+                t_max
+            });
+        };
+        let top = &self.top_level;
+        match &top.bvh {
+            None => top.nodes.iter().for_each(|&id| visit_node(id)),
+            Some(bvh) => {
+                let origin = ray.origin() - top.origin;
+                let direction = ray.direction();
+                let bvh_ray = obvhs::ray::Ray::new(
+                    Vec3A::new(origin.x as f32, origin.y as f32, origin.z as f32),
+                    Vec3A::new(direction.x as f32, direction.y as f32, direction.z as f32),
+                    0.0,
+                    f32::INFINITY,
+                );
+                bvh.ray_traverse_anyhit(bvh_ray, |_, slot| {
+                    visit_node(top.nodes[bvh.primitive_indices[slot] as usize]);
+                });
+            }
+        }
+        hits.sort_by(|a, b| {
+            let (a, b) = (a.key(), b.key());
+            a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2))
+        });
+        hits.into_iter().map(|raw| self.finish_hit(ray, raw)).collect()
+    }
+
+    /// The nearest hit on one node only (triangle selection inside the active node);
+    /// hidden nodes are still tested.
+    pub fn pick_node(&self, id: NodeId, ray: &Ray, options: &PickOptions) -> Option<Hit> {
+        let (t_min, t_max) = kept_range(ray, options)?;
+        let mut best: Option<RawHit> = None;
+        self.raycast_node_any_visibility(id, ray, t_min, t_max, |raw| {
+            if best.is_none_or(|b| raw.before(&b)) {
+                best = Some(raw);
+            }
+            best.map_or(t_max, |b| b.t)
+        });
+        best.map(|raw| self.finish_hit(ray, raw))
+    }
+
+    fn raycast_node(&self, id: NodeId, ray: &Ray, t_min: f64, t_max: f64, visit: impl FnMut(RawHit) -> f64) {
+        let Some(node) = self.node(id) else { return };
+        if !self.is_pickable(node) {
+            return;
+        }
+        self.raycast_node_any_visibility(id, ray, t_min, t_max, visit);
+    }
+
+    /// Moves the world ray into the node's local frame and searches its mesh. `visit`
+    /// gets hits with t in world units and returns the new world t_max.
+    fn raycast_node_any_visibility(
+        &self,
+        id: NodeId,
+        ray: &Ray,
+        t_min: f64,
+        t_max: f64,
+        mut visit: impl FnMut(RawHit) -> f64,
+    ) {
+        let Some(node) = self.node(id) else { return };
+        let Some((mesh, local_from_world)) = self.node_mesh(node) else { return };
+        // Cheap rejection in world space first.
+        match node.world_aabb().intersect_ray(ray, t_max) {
+            Some(range) if range.t_exit >= t_min => {}
+            _ => return,
+        }
+        let Ok((local_ray, scale)) = ray.transformed(&local_from_world) else { return };
+        mesh.raycast(&local_ray, t_min * scale, t_max * scale, |triangle, hit| {
+            let t = hit.t / scale;
+            let new_max = visit(RawHit { node: id, triangle: triangle as u32, t, hit });
+            new_max * scale
+        });
+    }
+
+    fn node_mesh<'a>(&'a self, node: &Node) -> Option<(&'a Mesh, glam::DAffine3)> {
+        let mesh = self.mesh(node.mesh()?)?;
+        Some((mesh, node.local_from_world()?))
+    }
+
+    fn finish_hit(&self, ray: &Ray, raw: RawHit) -> Hit {
+        let node = self.node(raw.node).expect("hit on a live node");
+        let mesh = self.mesh(node.mesh().expect("hit node has a mesh")).expect("live mesh");
+        let [a, b, c] = mesh.triangle_vertices(raw.triangle as usize);
+        let bary = raw.hit.barycentric;
+        let point_local = bary.x * a + bary.y * b + bary.z * c;
+        let normal_local = (b - a).cross(c - a).normalize_or_zero();
+        let local_from_world = node.local_from_world().expect("pickable node is invertible");
+        let normal_world = (local_from_world.matrix3.transpose() * normal_local).normalize_or_zero();
+        let _ = ray;
+        Hit {
+            node: raw.node,
+            path: self.path(raw.node).unwrap_or_default(),
+            triangle: raw.triangle,
+            t: raw.t,
+            point_world: node.world_from_local().transform_point3(point_local),
+            point_local,
+            barycentric: bary,
+            normal_local,
+            normal_world,
+            front_face: raw.hit.front_face,
+        }
+    }
+}
