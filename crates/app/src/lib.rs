@@ -1,1 +1,73 @@
-//! placeholder
+//! riss: the editor's plain-Rust logic and its command line.
+//!
+//! This library holds everything of the `riss` binary that needs no window or GPU, so
+//! that it is tested directly:
+//!
+//! - [`views`]: the six orthographic axis views and the perspective view, with their
+//!   screen axes (see `docs/conventions.md`) and the camera each starts with
+//!   ([`views::frame_all`]).
+//! - [`load`]: loading a scene file, or the embedded default scene, with timings.
+//! - [`cli`]: the `riss info` and `riss pick` subcommands, as functions that take parsed
+//!   arguments and write to any [`std::io::Write`].
+//!
+//! Errors are [`Error`]; the binary prints them and exits non-zero. Nothing here panics on
+//! bad input (a bad file, bad arguments).
+
+pub mod cli;
+pub mod load;
+pub mod views;
+
+use std::path::PathBuf;
+
+/// Why a command failed. Every message is complete on its own (it names the file or the
+/// argument), so printing the top-level message is enough.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The command line could not be parsed (or asked for help/version).
+    #[error("{0}")]
+    Usage(#[from] clap::Error),
+    /// The scene file could not be imported; the message names the file.
+    #[error(transparent)]
+    Import(#[from] riss_scene::import::ImportError),
+    /// The imported data could not be turned into a scene graph.
+    #[error("{}: cannot build the scene: {source}", path.display())]
+    BuildScene {
+        /// The scene file (or the default scene's name).
+        path: PathBuf,
+        /// What riss-scene refused.
+        source: riss_scene::SceneError,
+    },
+    /// `riss pick` was given no `--ray` and no `--pixel`.
+    #[error("pick needs at least one query: --ray=OX,OY,OZ,DX,DY,DZ or --pixel=X,Y")]
+    NoQuery,
+    /// A `--pixel` query lies outside the `--size` viewport.
+    #[error("--pixel={x},{y} is outside the {width}x{height} viewport (0..{width}, 0..{height})")]
+    PixelOutside {
+        /// Pixel column.
+        x: i64,
+        /// Pixel row.
+        y: i64,
+        /// Viewport width.
+        width: u32,
+        /// Viewport height.
+        height: u32,
+    },
+    /// The view's camera or its pick ray could not be built.
+    #[error("{view} view, pixel {x},{y}: {source}")]
+    Camera {
+        /// The view.
+        view: views::ViewKind,
+        /// Pixel column.
+        x: i64,
+        /// Pixel row.
+        y: i64,
+        /// What riss-math refused.
+        source: riss_math::MathError,
+    },
+    /// Writing the output failed (a closed pipe, a full disk).
+    #[error("cannot write output: {0}")]
+    Output(#[from] std::io::Error),
+    /// The output could not be serialized as JSON.
+    #[error("cannot write JSON: {0}")]
+    Json(#[from] serde_json::Error),
+}

@@ -62,7 +62,7 @@ impl Mesh {
                 message: format!("position {index} is not finite"),
             });
         }
-        if indices.len() % 3 != 0 {
+        if !indices.len().is_multiple_of(3) {
             return Err(SceneError::InvalidMesh {
                 mesh: name,
                 message: format!("{} indices is not a multiple of 3", indices.len()),
@@ -74,20 +74,32 @@ impl Mesh {
                 message: format!("index {bad} out of range for {} vertices", positions.len()),
             });
         }
-        if let Some(n) = &normals {
-            if n.len() != positions.len() {
-                return Err(SceneError::InvalidMesh {
-                    mesh: name,
-                    message: format!("{} normals for {} vertices", n.len(), positions.len()),
-                });
-            }
+        if let Some(n) = &normals
+            && n.len() != positions.len()
+        {
+            return Err(SceneError::InvalidMesh {
+                mesh: name,
+                message: format!("{} normals for {} vertices", n.len(), positions.len()),
+            });
         }
-        let triangles: Vec<[u32; 3]> =
-            indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
+        let triangles: Vec<[u32; 3]> = indices
+            .chunks_exact(3)
+            .map(|t| [t[0], t[1], t[2]])
+            .collect();
         let local_aabb = Aabb::from_points(
-            triangles.iter().flat_map(|t| t.iter().map(|&i| positions[i as usize])),
+            triangles
+                .iter()
+                .flat_map(|t| t.iter().map(|&i| positions[i as usize])),
         );
-        let mut mesh = Self { name, positions, triangles, normals, color, local_aabb, bvh: None };
+        let mut mesh = Self {
+            name,
+            positions,
+            triangles,
+            normals,
+            color,
+            local_aabb,
+            bvh: None,
+        };
         mesh.bvh = mesh.build_bvh();
         Ok(mesh)
     }
@@ -96,12 +108,19 @@ impl Mesh {
         if self.triangles.len() <= BRUTE_FORCE_TRIANGLES {
             return None;
         }
+        // obvhs quantises child boxes relative to their parent's extent; a box with no
+        // extent on an axis (any flat, axis-aligned mesh) breaks that and rays miss.
+        // Padding every triangle box by a tiny fraction of the mesh keeps boxes solid.
+        let padding = Vec3::splat((self.local_aabb.size().max_element() * 1e-5).max(1e-6));
         let boxes: Vec<BvhAabb> = self
             .triangles
             .iter()
             .map(|&[a, b, c]| {
                 let (a, b, c) = (self.vertex(a), self.vertex(b), self.vertex(c));
-                BvhAabb::new(a.min(b).min(c).into(), a.max(b).max(c).into())
+                BvhAabb::new(
+                    (a.min(b).min(c) - padding).into(),
+                    (a.max(b).max(c) + padding).into(),
+                )
             })
             .collect();
         // The steps of obvhs's build_cwbvh, without its debug-build validation, which
@@ -184,11 +203,20 @@ impl Mesh {
     /// The corners of triangle `triangle` in f64.
     pub fn triangle_vertices(&self, triangle: usize) -> [DVec3; 3] {
         let [a, b, c] = self.triangles[triangle];
-        [self.vertex(a).as_dvec3(), self.vertex(b).as_dvec3(), self.vertex(c).as_dvec3()]
+        [
+            self.vertex(a).as_dvec3(),
+            self.vertex(b).as_dvec3(),
+            self.vertex(c).as_dvec3(),
+        ]
     }
 
     /// Tests one triangle with the watertight test.
-    fn test_triangle(&self, ray: &WatertightRay, triangle: usize, t_max: f64) -> Option<TriangleHit> {
+    fn test_triangle(
+        &self,
+        ray: &WatertightRay,
+        triangle: usize,
+        t_max: f64,
+    ) -> Option<TriangleHit> {
         let [a, b, c] = self.triangle_vertices(triangle);
         ray.intersect(a, b, c, t_max)
     }
@@ -213,10 +241,10 @@ impl Mesh {
         let mut t_max = t_max;
         let Some(bvh) = &self.bvh else {
             for triangle in 0..self.triangles.len() {
-                if let Some(hit) = self.test_triangle(&watertight, triangle, t_max) {
-                    if hit.t >= t_min {
-                        t_max = visit(triangle, hit);
-                    }
+                if let Some(hit) = self.test_triangle(&watertight, triangle, t_max)
+                    && hit.t >= t_min
+                {
+                    t_max = visit(triangle, hit);
                 }
             }
             return;
@@ -230,17 +258,18 @@ impl Mesh {
         let direction = ray.direction();
         let bvh_ray = BvhRay::new(
             Vec3A::new(origin.x as f32, origin.y as f32, origin.z as f32),
-            Vec3A::new(direction.x as f32, direction.y as f32, direction.z as f32),
+            // + 0.0 turns -0.0 into +0.0 (see `bvh_direction`).
+            bvh_direction(direction),
             0.0,
             f32::INFINITY,
         );
         let mut hit_record = obvhs::ray::RayHit::none();
         bvh.ray_traverse(bvh_ray, &mut hit_record, |_, slot| {
             let triangle = bvh.primitive_indices[slot] as usize;
-            if let Some(hit) = self.test_triangle(&watertight, triangle, t_max) {
-                if hit.t >= t_min {
-                    t_max = visit(triangle, hit);
-                }
+            if let Some(hit) = self.test_triangle(&watertight, triangle, t_max)
+                && hit.t >= t_min
+            {
+                t_max = visit(triangle, hit);
             }
             // obvhs prunes boxes beyond the returned distance (in its shifted frame);
             // round up and widen so that boxes touching the current best are still
@@ -253,6 +282,18 @@ impl Mesh {
             }
         });
     }
+}
+
+/// A ray direction for obvhs traversal, in f32, with negative zeros made positive:
+/// obvhs's `safe_inverse` turns -0.0 into -1/EPSILON, and its octant-ordered CwBvh box
+/// test then rejects boxes the ray passes through (a straight-down ray on a flat grid
+/// missed everything).
+pub(crate) fn bvh_direction(direction: DVec3) -> Vec3A {
+    Vec3A::new(
+        direction.x as f32 + 0.0,
+        direction.y as f32 + 0.0,
+        direction.z as f32 + 0.0,
+    )
 }
 
 /// Depth of a CwBvh (root = 0), walked with an explicit stack.
@@ -292,5 +333,7 @@ pub fn compute_vertex_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> 
             }
         }
     }
-    sums.into_iter().map(|n| n.try_normalize().unwrap_or(DVec3::Z).as_vec3()).collect()
+    sums.into_iter()
+        .map(|n| n.try_normalize().unwrap_or(DVec3::Z).as_vec3())
+        .collect()
 }

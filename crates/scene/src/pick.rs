@@ -18,7 +18,10 @@ pub struct PickOptions {
 
 impl Default for PickOptions {
     fn default() -> Self {
-        Self { clip_plane: None, max_distance: f64::INFINITY }
+        Self {
+            clip_plane: None,
+            max_distance: f64::INFINITY,
+        }
     }
 }
 
@@ -69,7 +72,10 @@ impl RawHit {
 
     fn before(&self, other: &RawHit) -> bool {
         let (a, b) = (self.key(), other.key());
-        a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)).is_lt()
+        a.0.total_cmp(&b.0)
+            .then(a.1.cmp(&b.1))
+            .then(a.2.cmp(&b.2))
+            .is_lt()
     }
 }
 
@@ -127,7 +133,7 @@ impl Scene {
                 let direction = ray.direction();
                 let bvh_ray = obvhs::ray::Ray::new(
                     Vec3A::new(origin.x as f32, origin.y as f32, origin.z as f32),
-                    Vec3A::new(direction.x as f32, direction.y as f32, direction.z as f32),
+                    crate::mesh::bvh_direction(direction),
                     0.0,
                     f32::INFINITY,
                 );
@@ -148,7 +154,9 @@ impl Scene {
     /// Every hit of a world ray within the options' range, nearest first (repeated
     /// clicks on the same spot cycle through them).
     pub fn pick_all(&self, ray: &Ray, options: &PickOptions) -> Vec<Hit> {
-        let Some((t_min, t_max)) = kept_range(ray, options) else { return Vec::new() };
+        let Some((t_min, t_max)) = kept_range(ray, options) else {
+            return Vec::new();
+        };
         let mut hits: Vec<RawHit> = Vec::new();
         let mut visit_node = |id: NodeId| {
             self.raycast_node(id, ray, t_min, t_max, |raw| {
@@ -164,7 +172,7 @@ impl Scene {
                 let direction = ray.direction();
                 let bvh_ray = obvhs::ray::Ray::new(
                     Vec3A::new(origin.x as f32, origin.y as f32, origin.z as f32),
-                    Vec3A::new(direction.x as f32, direction.y as f32, direction.z as f32),
+                    crate::mesh::bvh_direction(direction),
                     0.0,
                     f32::INFINITY,
                 );
@@ -177,7 +185,9 @@ impl Scene {
             let (a, b) = (a.key(), b.key());
             a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2))
         });
-        hits.into_iter().map(|raw| self.finish_hit(ray, raw)).collect()
+        hits.into_iter()
+            .map(|raw| self.finish_hit(ray, raw))
+            .collect()
     }
 
     /// The nearest hit on one node only (triangle selection inside the active node);
@@ -194,7 +204,14 @@ impl Scene {
         best.map(|raw| self.finish_hit(ray, raw))
     }
 
-    fn raycast_node(&self, id: NodeId, ray: &Ray, t_min: f64, t_max: f64, visit: impl FnMut(RawHit) -> f64) {
+    fn raycast_node(
+        &self,
+        id: NodeId,
+        ray: &Ray,
+        t_min: f64,
+        t_max: f64,
+        visit: impl FnMut(RawHit) -> f64,
+    ) {
         let Some(node) = self.node(id) else { return };
         if !self.is_pickable(node) {
             return;
@@ -213,16 +230,25 @@ impl Scene {
         mut visit: impl FnMut(RawHit) -> f64,
     ) {
         let Some(node) = self.node(id) else { return };
-        let Some((mesh, local_from_world)) = self.node_mesh(node) else { return };
+        let Some((mesh, local_from_world)) = self.node_mesh(node) else {
+            return;
+        };
         // Cheap rejection in world space first.
         match node.world_aabb().intersect_ray(ray, t_max) {
             Some(range) if range.t_exit >= t_min => {}
             _ => return,
         }
-        let Ok((local_ray, scale)) = ray.transformed(&local_from_world) else { return };
+        let Ok((local_ray, scale)) = ray.transformed(&local_from_world) else {
+            return;
+        };
         mesh.raycast(&local_ray, t_min * scale, t_max * scale, |triangle, hit| {
             let t = hit.t / scale;
-            let new_max = visit(RawHit { node: id, triangle: triangle as u32, t, hit });
+            let new_max = visit(RawHit {
+                node: id,
+                triangle: triangle as u32,
+                t,
+                hit,
+            });
             new_max * scale
         });
     }
@@ -234,13 +260,18 @@ impl Scene {
 
     fn finish_hit(&self, ray: &Ray, raw: RawHit) -> Hit {
         let node = self.node(raw.node).expect("hit on a live node");
-        let mesh = self.mesh(node.mesh().expect("hit node has a mesh")).expect("live mesh");
+        let mesh = self
+            .mesh(node.mesh().expect("hit node has a mesh"))
+            .expect("live mesh");
         let [a, b, c] = mesh.triangle_vertices(raw.triangle as usize);
         let bary = raw.hit.barycentric;
         let point_local = bary.x * a + bary.y * b + bary.z * c;
         let normal_local = (b - a).cross(c - a).normalize_or_zero();
-        let local_from_world = node.local_from_world().expect("pickable node is invertible");
-        let normal_world = (local_from_world.matrix3.transpose() * normal_local).normalize_or_zero();
+        let local_from_world = node
+            .local_from_world()
+            .expect("pickable node is invertible");
+        let normal_world =
+            (local_from_world.matrix3.transpose() * normal_local).normalize_or_zero();
         let _ = ray;
         Hit {
             node: raw.node,

@@ -146,7 +146,9 @@ pub struct Scene {
 
 impl std::fmt::Debug for Scene {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Scene").field("stats", &self.stats()).finish()
+        f.debug_struct("Scene")
+            .field("stats", &self.stats())
+            .finish()
     }
 }
 
@@ -156,8 +158,8 @@ impl Scene {
         Self::default()
     }
 
-    /// Builds a scene from an import: every imported root goes under one new root node
-    /// named `root_name` when there are several roots, or stays the root when there is one.
+    /// Builds a scene from an import: nodes keep their order, names, transforms, meshes
+    /// (shared where the import shares them) and visibility; imported roots stay roots.
     pub fn from_imported(imported: ImportedScene) -> Result<Self, SceneError> {
         let mut scene = Scene::new();
         let mesh_ids = imported
@@ -211,7 +213,10 @@ impl Scene {
 
     /// All meshes with their ids.
     pub fn meshes(&self) -> impl Iterator<Item = (MeshId, &Mesh)> {
-        self.meshes.iter().enumerate().map(|(i, m)| (MeshId(i as u32), m.as_ref()))
+        self.meshes
+            .iter()
+            .enumerate()
+            .map(|(i, m)| (MeshId(i as u32), m.as_ref()))
     }
 
     fn insert_node(
@@ -226,10 +231,10 @@ impl Scene {
         if !transform.is_finite() {
             return Err(SceneError::NonFiniteTransform(id.0));
         }
-        if let Some(m) = mesh {
-            if m.0 as usize >= self.meshes.len() {
-                return Err(SceneError::NoSuchMesh(m.0));
-            }
+        if let Some(m) = mesh
+            && m.0 as usize >= self.meshes.len()
+        {
+            return Err(SceneError::NoSuchMesh(m.0));
         }
         match parent {
             Some(p) => self.node_mut(p)?.children.push(id),
@@ -278,7 +283,10 @@ impl Scene {
     }
 
     fn node_mut(&mut self, id: NodeId) -> Result<&mut Node, SceneError> {
-        self.nodes.get_mut(id.0 as usize).and_then(Option::as_mut).ok_or(SceneError::NoSuchNode(id.0))
+        self.nodes
+            .get_mut(id.0 as usize)
+            .and_then(Option::as_mut)
+            .ok_or(SceneError::NoSuchNode(id.0))
     }
 
     fn get(&self, id: NodeId) -> Result<&Node, SceneError> {
@@ -287,7 +295,10 @@ impl Scene {
 
     /// Every live node with its id, in id order.
     pub fn nodes(&self) -> impl Iterator<Item = (NodeId, &Node)> {
-        self.nodes.iter().enumerate().filter_map(|(i, n)| n.as_ref().map(|n| (NodeId(i as u32), n)))
+        self.nodes
+            .iter()
+            .enumerate()
+            .filter_map(|(i, n)| n.as_ref().map(|n| (NodeId(i as u32), n)))
     }
 
     /// The root nodes, in order.
@@ -324,7 +335,10 @@ impl Scene {
 
     /// The first node (in depth-first order) whose path is `path`.
     pub fn find_by_path(&self, path: &str) -> Option<NodeId> {
-        self.depth_first().into_iter().map(|(id, _)| id).find(|&id| self.path(id).as_deref() == Some(path))
+        self.depth_first()
+            .into_iter()
+            .map(|(id, _)| id)
+            .find(|&id| self.path(id).as_deref() == Some(path))
     }
 
     /// Whether `ancestor` is `node` or lies above it.
@@ -340,7 +354,11 @@ impl Scene {
     }
 
     /// Sets a node's local transform; its subtree's world data follow.
-    pub fn set_local_transform(&mut self, id: NodeId, transform: Transform) -> Result<(), SceneError> {
+    pub fn set_local_transform(
+        &mut self,
+        id: NodeId,
+        transform: Transform,
+    ) -> Result<(), SceneError> {
         if !transform.is_finite() {
             return Err(SceneError::NonFiniteTransform(id.0));
         }
@@ -368,14 +386,22 @@ impl Scene {
     /// the node, which T * R * S cannot express); without, the local transform is kept and
     /// the node moves with its new parent. Putting a node under itself or a descendant is
     /// [`SceneError::CycleInHierarchy`].
-    pub fn reparent(&mut self, id: NodeId, new_parent: Option<NodeId>, keep_world: bool) -> Result<(), SceneError> {
+    pub fn reparent(
+        &mut self,
+        id: NodeId,
+        new_parent: Option<NodeId>,
+        keep_world: bool,
+    ) -> Result<(), SceneError> {
         let node = self.get(id)?;
         let world = node.world_from_local;
         let old_parent = node.parent;
         if let Some(p) = new_parent {
             self.get(p)?;
             if self.is_ancestor_or_self(id, p) {
-                return Err(SceneError::CycleInHierarchy { node: id.0, new_parent: p.0 });
+                return Err(SceneError::CycleInHierarchy {
+                    node: id.0,
+                    new_parent: p.0,
+                });
             }
         }
         self.detach(id)?;
@@ -419,7 +445,11 @@ impl Scene {
         let mut removed = Vec::new();
         let mut stack = vec![id];
         while let Some(current) = stack.pop() {
-            if let Some(node) = self.nodes.get_mut(current.0 as usize).and_then(Option::take) {
+            if let Some(node) = self
+                .nodes
+                .get_mut(current.0 as usize)
+                .and_then(Option::take)
+            {
                 removed.push(current);
                 stack.extend(node.children.iter().rev());
             }
@@ -452,12 +482,17 @@ impl Scene {
             stored_triangles: self.meshes.iter().map(|m| m.triangle_count()).sum(),
             heap_bytes: self.meshes.iter().map(|m| m.heap_bytes()).sum::<usize>()
                 + self.nodes.capacity() * size_of::<Option<Node>>()
-                + self.top_level.bvh.as_ref().map_or(0, |b| b.nodes.capacity() * 80),
+                + self
+                    .top_level
+                    .bvh
+                    .as_ref()
+                    .map_or(0, |b| b.nodes.capacity() * 80),
         }
     }
 
     fn local_box(&self, mesh: Option<MeshId>) -> Aabb {
-        mesh.and_then(|m| self.mesh(m)).map_or(Aabb::EMPTY, Mesh::local_aabb)
+        mesh.and_then(|m| self.mesh(m))
+            .map_or(Aabb::EMPTY, Mesh::local_aabb)
     }
 
     /// Recomputes world transforms, visibility and boxes of `id`'s subtree (parents
@@ -475,7 +510,9 @@ impl Scene {
         let mut order = Vec::new();
         let mut stack = vec![id];
         while let Some(current) = stack.pop() {
-            let Some(node) = self.node(current) else { continue };
+            let Some(node) = self.node(current) else {
+                continue;
+            };
             let (parent_world, parent_visible) = match node.parent.and_then(|p| self.node(p)) {
                 Some(p) => (p.world_from_local, p.effectively_visible),
                 None => (DAffine3::IDENTITY, true),
@@ -529,28 +566,45 @@ impl Scene {
     pub(crate) fn is_pickable(&self, node: &Node) -> bool {
         node.effectively_visible
             && node.local_from_world.is_some()
-            && node.mesh.and_then(|m| self.mesh(m)).is_some_and(|m| m.triangle_count() > 0)
+            && node
+                .mesh
+                .and_then(|m| self.mesh(m))
+                .is_some_and(|m| m.triangle_count() > 0)
             && !node.world_aabb.is_empty()
     }
 
     /// Rebuilds the top-level BVH over the world boxes of pickable nodes.
     fn rebuild_top_level(&mut self) {
-        let nodes: Vec<NodeId> =
-            self.nodes().filter(|(_, n)| self.is_pickable(n)).map(|(id, _)| id).collect();
-        let bounds = nodes.iter().fold(DAabb::EMPTY, |b, &id| b.union(&self.nodes[id.0 as usize].as_ref().expect("live").world_aabb));
-        let origin = if bounds.is_empty() { DVec3::ZERO } else { bounds.center() };
+        let nodes: Vec<NodeId> = self
+            .nodes()
+            .filter(|(_, n)| self.is_pickable(n))
+            .map(|(id, _)| id)
+            .collect();
+        let bounds = nodes.iter().fold(DAabb::EMPTY, |b, &id| {
+            b.union(&self.nodes[id.0 as usize].as_ref().expect("live").world_aabb)
+        });
+        let origin = if bounds.is_empty() {
+            DVec3::ZERO
+        } else {
+            bounds.center()
+        };
         if nodes.len() <= TOP_LEVEL_BRUTE_FORCE {
-            self.top_level = TopLevel { nodes, bvh: None, origin };
+            self.top_level = TopLevel {
+                nodes,
+                bvh: None,
+                origin,
+            };
             return;
         }
         // Pad each f32 box by a small fraction of the scene's size: the f32 ray and the
         // quantised CwBvh boxes round, and the exact test happens per node in f64 anyway.
-        let padding = bounds.size().max_element() * 1e-5;
+        let padding = (bounds.size().max_element() * 1e-5).max(1e-6);
         let boxes: Vec<BvhAabb> = nodes
             .iter()
             .map(|&id| {
                 let b = self.nodes[id.0 as usize].as_ref().expect("live").world_aabb;
-                let relative = DAabb::new(b.min - origin - padding, b.max - origin + padding).as_aabb_conservative();
+                let relative = DAabb::new(b.min - origin - padding, b.max - origin + padding)
+                    .as_aabb_conservative();
                 BvhAabb::new(Vec3A::from(relative.min), Vec3A::from(relative.max))
             })
             .collect();
@@ -563,15 +617,21 @@ impl Scene {
         );
         ReinsertionOptimizer::default().run(&mut bvh2, 0.25, None);
         let bvh = bvh2_to_cwbvh(&bvh2, 1, true, false);
-        let bvh = (crate::mesh::cwbvh_depth(&bvh) < crate::mesh::MAX_TRAVERSAL_DEPTH).then_some(bvh);
+        let bvh =
+            (crate::mesh::cwbvh_depth(&bvh) < crate::mesh::MAX_TRAVERSAL_DEPTH).then_some(bvh);
         self.top_level = TopLevel { nodes, bvh, origin };
     }
 }
 
 /// The inverse of an affine transform, or `None` when it is singular or not finite.
+///
+/// Singular is judged relative to the axes' lengths: a zero scale anywhere on the path
+/// from the root leaves a determinant of rounding size (~1e-16 of |x||y||z|), not exactly
+/// zero, and inverting that would send rays to 1e15.
 fn invert(m: &DAffine3) -> Option<DAffine3> {
     let det = m.matrix3.determinant();
-    if !(det.is_finite() && det.abs() > 1e-300) {
+    let axes = m.matrix3.x_axis.length() * m.matrix3.y_axis.length() * m.matrix3.z_axis.length();
+    if !(det.is_finite() && axes.is_finite() && det.abs() > 1e-10 * axes && axes > 0.0) {
         return None;
     }
     let inverse = m.inverse();

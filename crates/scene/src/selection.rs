@@ -19,7 +19,11 @@ pub struct TriangleSet {
 impl TriangleSet {
     /// An empty set for a mesh with `triangle_count` triangles.
     pub fn new(triangle_count: usize) -> Self {
-        Self { bits: vec![0; triangle_count.div_ceil(64)], triangle_count, selected: 0 }
+        Self {
+            bits: vec![0; triangle_count.div_ceil(64)],
+            triangle_count,
+            selected: 0,
+        }
     }
 
     /// Number of triangles of the mesh (the set's universe).
@@ -72,10 +76,10 @@ impl TriangleSet {
         }
         // Clear the padding bits past the last triangle.
         let tail = self.triangle_count % 64;
-        if tail != 0 {
-            if let Some(last) = self.bits.last_mut() {
-                *last &= (1u64 << tail) - 1;
-            }
+        if tail != 0
+            && let Some(last) = self.bits.last_mut()
+        {
+            *last &= (1u64 << tail) - 1;
         }
         self.selected = self.triangle_count - self.selected;
     }
@@ -137,8 +141,16 @@ impl TriangleSelection {
     }
 
     fn set_for(&mut self, scene: &Scene, node: NodeId) -> Option<&mut TriangleSet> {
-        let count = scene.node(node)?.mesh().and_then(|m| scene.mesh(m))?.triangle_count();
-        Some(self.sets.entry(node).or_insert_with(|| TriangleSet::new(count)))
+        let count = scene
+            .node(node)?
+            .mesh()
+            .and_then(|m| scene.mesh(m))?
+            .triangle_count();
+        Some(
+            self.sets
+                .entry(node)
+                .or_insert_with(|| TriangleSet::new(count)),
+        )
     }
 
     /// The node's selected triangles, if any set exists for it.
@@ -153,8 +165,16 @@ impl TriangleSelection {
 
     /// Applies `mode` to the given triangles of `node`. Returns how many triangles
     /// changed state. Nodes without a mesh are ignored.
-    pub fn apply(&mut self, scene: &Scene, node: NodeId, triangles: &[u32], mode: SelectMode) -> usize {
-        let Some(set) = self.set_for(scene, node) else { return 0 };
+    pub fn apply(
+        &mut self,
+        scene: &Scene,
+        node: NodeId,
+        triangles: &[u32],
+        mode: SelectMode,
+    ) -> usize {
+        let Some(set) = self.set_for(scene, node) else {
+            return 0;
+        };
         let mut changed = 0;
         if mode == SelectMode::Replace {
             let keep: std::collections::HashSet<u32> = triangles.iter().copied().collect();
@@ -202,7 +222,10 @@ impl TriangleSelection {
 
     /// Nodes that have at least one selected triangle.
     pub fn nodes(&self) -> impl Iterator<Item = NodeId> + '_ {
-        self.sets.iter().filter(|(_, s)| !s.is_empty()).map(|(&id, _)| id)
+        self.sets
+            .iter()
+            .filter(|(_, s)| !s.is_empty())
+            .map(|(&id, _)| id)
     }
 
     /// Selects the triangle of `node` that `ray` hits first (the node's own triangles
@@ -239,7 +262,17 @@ impl TriangleSelection {
         options: &PickOptions,
         mode: SelectMode,
     ) -> Vec<u32> {
-        let chosen = triangles_in_rect(scene, node, camera, viewport, corner_a, corner_b, rect_mode, visible_only, options);
+        let chosen = triangles_in_rect(
+            scene,
+            node,
+            camera,
+            viewport,
+            corner_a,
+            corner_b,
+            rect_mode,
+            visible_only,
+            options,
+        );
         self.apply(scene, node, &chosen, mode);
         chosen
     }
@@ -259,9 +292,15 @@ pub fn triangles_in_rect(
     visible_only: bool,
     options: &PickOptions,
 ) -> Vec<u32> {
-    let Some(n) = scene.node(node) else { return Vec::new() };
-    let Some(mesh) = n.mesh().and_then(|m| scene.mesh(m)) else { return Vec::new() };
-    let Ok(aspect) = viewport.aspect() else { return Vec::new() };
+    let Some(n) = scene.node(node) else {
+        return Vec::new();
+    };
+    let Some(mesh) = n.mesh().and_then(|m| scene.mesh(m)) else {
+        return Vec::new();
+    };
+    let Ok(aspect) = viewport.aspect() else {
+        return Vec::new();
+    };
     let Ok(clip_from_world) = camera.clip_from_world(aspect, DepthRange::ZeroToOne) else {
         return Vec::new();
     };
@@ -275,7 +314,9 @@ pub fn triangles_in_rect(
     let mut chosen = Vec::new();
     for triangle in 0..mesh.triangle_count() {
         let [a, b, c] = mesh.triangle_vertices(triangle);
-        let (Some(pa), Some(pb), Some(pc)) = (to_pixel(a), to_pixel(b), to_pixel(c)) else { continue };
+        let (Some(pa), Some(pb), Some(pc)) = (to_pixel(a), to_pixel(b), to_pixel(c)) else {
+            continue;
+        };
         let inside = |p: DVec2| p.cmpge(rect_min).all() && p.cmple(rect_max).all();
         let selected = match rect_mode {
             RectMode::Inside => inside(pa) && inside(pb) && inside(pc),
@@ -305,10 +346,19 @@ pub fn triangles_in_rect(
 pub fn triangle_overlaps_rect(triangle: [DVec2; 3], rect_min: DVec2, rect_max: DVec2) -> bool {
     let tri_min = triangle[0].min(triangle[1]).min(triangle[2]);
     let tri_max = triangle[0].max(triangle[1]).max(triangle[2]);
-    if tri_max.x < rect_min.x || tri_min.x > rect_max.x || tri_max.y < rect_min.y || tri_min.y > rect_max.y {
+    if tri_max.x < rect_min.x
+        || tri_min.x > rect_max.x
+        || tri_max.y < rect_min.y
+        || tri_min.y > rect_max.y
+    {
         return false;
     }
-    let corners = [rect_min, DVec2::new(rect_max.x, rect_min.y), rect_max, DVec2::new(rect_min.x, rect_max.y)];
+    let corners = [
+        rect_min,
+        DVec2::new(rect_max.x, rect_min.y),
+        rect_max,
+        DVec2::new(rect_min.x, rect_max.y),
+    ];
     for i in 0..3 {
         let edge = triangle[(i + 1) % 3] - triangle[i];
         let axis = edge.perp();
@@ -317,9 +367,16 @@ pub fn triangle_overlaps_rect(triangle: [DVec2; 3], rect_min: DVec2, rect_max: D
         }
         let project = |p: DVec2| axis.dot(p);
         let tri: Vec<f64> = triangle.iter().map(|&p| project(p)).collect();
-        let (t_lo, t_hi) = tri.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
-        let (r_lo, r_hi) =
-            corners.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &p| (lo.min(project(p)), hi.max(project(p))));
+        let (t_lo, t_hi) = tri
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            });
+        let (r_lo, r_hi) = corners
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &p| {
+                (lo.min(project(p)), hi.max(project(p)))
+            });
         if t_hi < r_lo || r_hi < t_lo {
             return false;
         }

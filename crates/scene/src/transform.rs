@@ -16,12 +16,18 @@ pub struct Transform {
 
 impl Transform {
     /// No translation, rotation or scale.
-    pub const IDENTITY: Self =
-        Self { translation: DVec3::ZERO, rotation: DQuat::IDENTITY, scale: DVec3::ONE };
+    pub const IDENTITY: Self = Self {
+        translation: DVec3::ZERO,
+        rotation: DQuat::IDENTITY,
+        scale: DVec3::ONE,
+    };
 
     /// A pure translation.
     pub fn from_translation(translation: DVec3) -> Self {
-        Self { translation, ..Self::IDENTITY }
+        Self {
+            translation,
+            ..Self::IDENTITY
+        }
     }
 
     /// `parent_from_local` as an affine matrix, T * R * S.
@@ -33,7 +39,11 @@ impl Transform {
     /// matrix with shear gets the nearest T * R * S.
     pub fn from_affine(matrix: &DAffine3) -> Self {
         let (scale, rotation, translation) = matrix.to_scale_rotation_translation();
-        Self { translation, rotation, scale }
+        Self {
+            translation,
+            rotation,
+            scale,
+        }
     }
 
     /// Whether every component is finite.

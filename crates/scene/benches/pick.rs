@@ -1,0 +1,500 @@
+//! Picking speed, side by side on the same rays and meshes:
+//!
+//! - riss `Scene::pick` (the mesh in one node with the identity transform, or a
+//!   hierarchy of 10k nodes);
+//! - raw obvhs: a CwBvh built by obvhs's own `build_cwbvh_from_tris` with the build
+//!   settings riss uses, traversed with `ray_traverse` and obvhs's f32 `Triangle::intersect`;
+//! - parry3d's `TriMesh` ray cast (`cast_local_ray_and_get_normal`, solid = false: the
+//!   surface hit with its triangle, as riss reports it);
+//! - the lecture's method: every triangle tested with `riss_math::ray_triangle_chapter`
+//!   (plane + barycentric), on only the first 20 rays because it is slow.
+//!
+//! Criterion measures each method on each mesh; afterwards the benchmark times the same
+//! batches again with its own loop (median of a few repetitions, same process) and prints
+//! a table with time per ray and the ratios the targets are stated in.
+//!
+//! Run: `cargo bench -p riss-scene --bench pick`. `RISS_BENCH_ONLY=bunny,sphere` limits
+//! the meshes (names: sphere, cylinders, hierarchy, bunny).
+
+mod common;
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use common::{
+    TriMesh, bumpy_sphere, flatten, hierarchy_scene, random_rays, read_obj_minimal, single_node_scene, thin_cylinders,
+};
+use criterion::{Criterion, SamplingMode, Throughput};
+use std::hint::black_box;
+use glam::{DVec3, Vec3A};
+use obvhs::{
+    BvhBuildParams,
+    cwbvh::{CwBvh, builder::build_cwbvh_from_tris},
+    ploc::{PlocSearchDistance, SortPrecision},
+    ray::{Ray as BvhRay, RayHit},
+    triangle::Triangle,
+};
+use parry3d::query::RayCast;
+use riss_math::{Ray, WatertightRay, ray_triangle_chapter};
+use riss_scene::Scene;
+
+/// Rays per batch for the BVH methods.
+const RAYS: usize = 10_000;
+/// Rays for the every-triangle loop (the first ones of the same batch).
+const CHAPTER_RAYS: usize = 20;
+/// Seed of the ray generator (each mesh gets its own stream from it).
+const SEED: u64 = 0x5EED_2024;
+/// Repetitions of the summary loop (the median is reported).
+const REPS: usize = 7;
+const CHAPTER_REPS: usize = 3;
+
+/// One ray in the three forms the libraries take.
+struct Rays {
+    riss: Vec<Ray>,
+    obvhs: Vec<BvhRay>,
+    parry: Vec<parry3d::query::Ray>,
+}
+
+impl Rays {
+    fn new(rays: &[(DVec3, DVec3)]) -> Self {
+        let f = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32];
+        Self {
+            riss: rays.iter().map(|&(o, d)| Ray::new(o, d).expect("finite ray")).collect(),
+            obvhs: rays
+                .iter()
+                .map(|&(o, d)| BvhRay::new(Vec3A::from(f(o)), Vec3A::from(f(d)), 0.0, f32::INFINITY))
+                .collect(),
+            parry: rays
+                .iter()
+                .map(|&(o, d)| {
+                    parry3d::query::Ray::new(parry3d::math::Vector::from(f(o)), parry3d::math::Vector::from(f(d)))
+                })
+                .collect(),
+        }
+    }
+}
+
+/// obvhs's CwBvh over the mesh's triangles, built with the settings riss's `Mesh` uses
+/// (PLOC with the minimum search distance, reinsertion ratio 0.25, up to 3 triangles a
+/// leaf), so that the comparison measures traversal and triangle test, not build quality.
+struct ObvhsMesh {
+    triangles: Vec<Triangle>,
+    bvh: CwBvh,
+}
+
+impl ObvhsMesh {
+    fn new(mesh: &TriMesh) -> Self {
+        Self::with_params(mesh, 0.25, false)
+    }
+
+    /// Other build settings, for the diagnostic rows: less reinsertion, or obvhs's
+    /// triangle pre-splitting (several boxes for one long triangle).
+    fn with_params(mesh: &TriMesh, reinsertion_batch_ratio: f32, pre_split: bool) -> Self {
+        let triangles: Vec<Triangle> = mesh
+            .triangles()
+            .map(|[a, b, c]| Triangle { v0: a.into(), v1: b.into(), v2: c.into() })
+            .collect();
+        let params = BvhBuildParams {
+            pre_split,
+            ploc_search_distance: PlocSearchDistance::Minimum,
+            search_depth_threshold: 1,
+            reinsertion_batch_ratio,
+            post_collapse_reinsertion_batch_ratio_multiplier: 0.0,
+            sort_precision: SortPrecision::U64,
+            max_prims_per_leaf: 3,
+            collapse_traversal_cost: 1.0,
+        };
+        let bvh = build_cwbvh_from_tris(&triangles, params, &mut Duration::default());
+        Self { triangles, bvh }
+    }
+
+    fn pick(&self, ray: &BvhRay) -> Option<f64> {
+        let mut hit = RayHit::none();
+        let found = self.bvh.ray_traverse(*ray, &mut hit, |ray, slot| {
+            self.triangles[self.bvh.primitive_indices[slot] as usize].intersect(ray)
+        });
+        found.then_some(hit.t as f64)
+    }
+
+    /// Triangle tests (leaf callbacks) for this ray.
+    fn tests(&self, ray: &BvhRay) -> usize {
+        let mut count = 0;
+        self.bvh.ray_traverse(*ray, &mut RayHit::none(), |ray, slot| {
+            count += 1;
+            self.triangles[self.bvh.primitive_indices[slot] as usize].intersect(ray)
+        });
+        count
+    }
+
+    /// Diagnostic: obvhs's traversal with riss's f64 watertight triangle test (what riss
+    /// does per mesh, without the scene around it).
+    fn pick_watertight(&self, ray: &Ray, f32_ray: &BvhRay, mesh: &TriMesh) -> Option<f64> {
+        let watertight = WatertightRay::new(ray);
+        let mut hit = RayHit::none();
+        let mut best = f64::INFINITY;
+        self.bvh.ray_traverse(*f32_ray, &mut hit, |_, slot| {
+            let t = self.bvh.primitive_indices[slot] as usize;
+            let [a, b, c] = [0, 1, 2].map(|k| mesh.positions[mesh.indices[3 * t + k] as usize].as_dvec3());
+            if let Some(h) = watertight.intersect(a, b, c, best) {
+                best = h.t;
+            }
+            if best.is_finite() { (best as f32).next_up() } else { f32::INFINITY }
+        });
+        best.is_finite().then_some(best)
+    }
+}
+
+fn parry_mesh(mesh: &TriMesh) -> parry3d::shape::TriMesh {
+    let vertices = mesh.positions.iter().map(|p| parry3d::math::Vector::from(p.to_array())).collect();
+    let indices = mesh.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
+    parry3d::shape::TriMesh::new(vertices, indices).expect("valid parry mesh")
+}
+
+fn parry_pick(mesh: &parry3d::shape::TriMesh, ray: &parry3d::query::Ray) -> Option<f64> {
+    mesh.cast_local_ray_and_get_normal(ray, f32::MAX, false).map(|hit| hit.time_of_impact as f64)
+}
+
+/// The lecture's loop: every triangle, plane + barycentric, keep the nearest.
+fn chapter_pick(mesh: &TriMesh, ray: &Ray) -> Option<f64> {
+    let mut best: Option<f64> = None;
+    for t in mesh.indices.chunks_exact(3) {
+        let [a, b, c] = [t[0], t[1], t[2]].map(|i| mesh.positions[i as usize].as_dvec3());
+        if let Some(hit) = ray_triangle_chapter(ray, a, b, c) {
+            if best.is_none_or(|b| hit.t < b) {
+                best = Some(hit.t);
+            }
+        }
+    }
+    best
+}
+
+fn riss_pick(scene: &Scene, ray: &Ray) -> Option<f64> {
+    scene.pick(ray).map(|hit| hit.t)
+}
+
+/// Runs a method over the first `count` rays; returns (hits, sum of t) so that nothing is
+/// optimised away and the methods can be checked against each other.
+fn run_batch(count: usize, pick: &dyn Fn(usize) -> Option<f64>) -> (usize, f64) {
+    let mut hits = 0;
+    let mut sum = 0.0;
+    for i in 0..count {
+        if let Some(t) = pick(black_box(i)) {
+            hits += 1;
+            sum += t;
+        }
+    }
+    (hits, sum)
+}
+
+/// One method on one mesh.
+struct Method<'a> {
+    name: &'static str,
+    rays: usize,
+    pick: Box<dyn Fn(usize) -> Option<f64> + 'a>,
+}
+
+/// Median seconds per ray of each method over `reps` rounds (`chapter_reps` for the
+/// slow ones). The rounds interleave the methods, so that load from other processes on
+/// the shared machine falls on all of them alike.
+fn times_per_ray(methods: &[Method<'_>], reps: usize, chapter_reps: usize) -> Vec<f64> {
+    let mut samples: Vec<Vec<f64>> = vec![Vec::new(); methods.len()];
+    for round in 0..reps.max(chapter_reps) {
+        for (method, samples) in methods.iter().zip(&mut samples) {
+            let wanted = if method.rays <= CHAPTER_RAYS { chapter_reps } else { reps };
+            if round >= wanted {
+                continue;
+            }
+            let start = Instant::now();
+            black_box(run_batch(method.rays, &method.pick));
+            samples.push(start.elapsed().as_secs_f64() / method.rays as f64);
+        }
+    }
+    samples
+        .into_iter()
+        .map(|mut times| {
+            times.sort_by(f64::total_cmp);
+            times[times.len() / 2]
+        })
+        .collect()
+}
+
+/// How many rays two methods disagree on (hit vs miss, or t differing by more than
+/// `tolerance`).
+fn disagreements(a: &Method<'_>, b: &Method<'_>, count: usize, tolerance: f64) -> usize {
+    (0..count)
+        .filter(|&i| match ((a.pick)(i), (b.pick)(i)) {
+            (None, None) => false,
+            (Some(x), Some(y)) => (x - y).abs() > tolerance,
+            _ => true,
+        })
+        .count()
+}
+
+/// The figures of one mesh for the summary.
+struct MeshReport {
+    name: String,
+    triangles: usize,
+    /// (method name, seconds per ray).
+    times: Vec<(&'static str, f64)>,
+    notes: Vec<String>,
+}
+
+impl MeshReport {
+    fn time(&self, method: &str) -> Option<f64> {
+        self.times.iter().find(|(n, _)| *n == method).map(|&(_, t)| t)
+    }
+}
+
+/// Benchmarks the methods on one mesh: criterion group, then the summary loop.
+fn bench_mesh(
+    criterion: &mut Criterion,
+    name: &str,
+    triangles: usize,
+    methods: &[Method<'_>],
+    notes: Vec<String>,
+) -> MeshReport {
+    let mut group = criterion.benchmark_group(format!("pick/{name}"));
+    for method in methods {
+        group.throughput(Throughput::Elements(method.rays as u64));
+        if method.rays <= CHAPTER_RAYS {
+            group.sampling_mode(SamplingMode::Flat);
+            group.sample_size(10);
+            group.warm_up_time(Duration::from_millis(100));
+            group.measurement_time(Duration::from_secs(1));
+        }
+        group.bench_function(method.name, |b| b.iter(|| run_batch(method.rays, &method.pick)));
+    }
+    group.finish();
+    let times = methods.iter().map(|m| m.name).zip(times_per_ray(methods, REPS, CHAPTER_REPS)).collect();
+    MeshReport { name: name.to_string(), triangles, times, notes }
+}
+
+fn timed<T>(what: &str, notes: &mut Vec<String>, f: impl FnOnce() -> T) -> T {
+    let start = Instant::now();
+    let value = f();
+    notes.push(format!("build {what}: {:.2} s", start.elapsed().as_secs_f64()));
+    value
+}
+
+/// The standard comparison on one mesh: riss in one node, obvhs, parry, chapter.
+fn bench_single(criterion: &mut Criterion, name: &str, mesh: &TriMesh, seed: u64, pre_split: bool) -> MeshReport {
+    let mut notes = Vec::new();
+    let scene = timed("riss scene (BVH)", &mut notes, || single_node_scene(name, mesh));
+    let obvhs = timed("obvhs CwBvh", &mut notes, || ObvhsMesh::new(mesh));
+    let parry = timed("parry3d TriMesh", &mut notes, || parry_mesh(mesh));
+    let (min, max) = mesh.bounds();
+    let rays = Rays::new(&random_rays(min, max, RAYS, seed));
+    let methods = [
+        Method { name: "riss", rays: RAYS, pick: Box::new(|i| riss_pick(&scene, &rays.riss[i])) },
+        Method { name: "obvhs", rays: RAYS, pick: Box::new(|i| obvhs.pick(&rays.obvhs[i])) },
+        Method { name: "parry3d", rays: RAYS, pick: Box::new(|i| parry_pick(&parry, &rays.parry[i])) },
+        Method { name: "chapter", rays: CHAPTER_RAYS, pick: Box::new(|i| chapter_pick(mesh, &rays.riss[i])) },
+    ];
+    check_agreement(&methods, &mut notes, (max - min).length());
+    let mut report = bench_mesh(criterion, name, mesh.triangle_count(), &methods, notes);
+    add_diagnostics(&mut report, &obvhs, &rays, mesh, pre_split);
+    report
+}
+
+/// Summary-only rows: obvhs traversal with riss's f64 watertight test; obvhs on a BVH
+/// built with less reinsertion (0.02 instead of riss's 0.25; the build step that
+/// dominates riss's load time); with `pre_split`, obvhs with its triangle pre-splitting.
+/// Also the mean number of triangle tests per ray.
+fn add_diagnostics(report: &mut MeshReport, obvhs: &ObvhsMesh, rays: &Rays, mesh: &TriMesh, pre_split: bool) {
+    let mut variants = vec![("obvhs-reins0.02", 0.02, false)];
+    if pre_split {
+        variants.push(("obvhs-presplit", 0.25, true));
+    }
+    let mut built = Vec::new();
+    for (name, ratio, split) in variants {
+        let start = Instant::now();
+        let bvh = ObvhsMesh::with_params(mesh, ratio, split);
+        report.notes.push(format!("build {name}: {:.2} s", start.elapsed().as_secs_f64()));
+        built.push((name, bvh));
+    }
+    let mean_tests = |bvh: &ObvhsMesh| rays.obvhs.iter().map(|r| bvh.tests(r)).sum::<usize>() as f64 / RAYS as f64;
+    report.notes.push(format!("triangle tests per ray (obvhs, riss's build settings): {:.1}", mean_tests(obvhs)));
+    for (name, bvh) in &built {
+        report.notes.push(format!("triangle tests per ray ({name}): {:.1}", mean_tests(bvh)));
+    }
+    let mut methods = vec![Method {
+        name: "obvhs+f64wt",
+        rays: RAYS,
+        pick: Box::new(|i| obvhs.pick_watertight(&rays.riss[i], &rays.obvhs[i], mesh)),
+    }];
+    for (name, bvh) in &built {
+        methods.push(Method { name, rays: RAYS, pick: Box::new(move |i| bvh.pick(&rays.obvhs[i])) });
+    }
+    let times = times_per_ray(&methods, REPS, CHAPTER_REPS);
+    report.times.extend(methods.iter().map(|m| m.name).zip(times));
+}
+
+fn check_agreement(methods: &[Method<'_>], notes: &mut Vec<String>, size: f64) {
+    let tolerance = 1e-4 * size;
+    let riss = &methods[0];
+    let hits = run_batch(riss.rays, &riss.pick).0;
+    notes.push(format!("riss hits {hits} of {} rays", riss.rays));
+    for other in &methods[1..] {
+        let count = other.rays.min(riss.rays);
+        let differ = disagreements(riss, other, count, tolerance);
+        notes.push(format!("{} disagrees with riss on {differ} of {count} rays (|dt| > {tolerance:.1e})", other.name));
+    }
+}
+
+/// The hierarchy: riss on 10k nodes (shared meshes and not), riss on the same triangles
+/// flattened into one node, and the peers on the flattened mesh.
+fn bench_hierarchy(criterion: &mut Criterion, seed: u64) -> MeshReport {
+    let mut notes = Vec::new();
+    let shared = timed("riss hierarchy, 16 shared meshes", &mut notes, || hierarchy_scene(true, 7));
+    let unshared = timed("riss hierarchy, 10k meshes", &mut notes, || hierarchy_scene(false, 7));
+    let flat = flatten(&shared);
+    let flat_scene = timed("riss flattened (one BVH)", &mut notes, || single_node_scene("flat", &flat));
+    let obvhs = timed("obvhs CwBvh (flattened)", &mut notes, || ObvhsMesh::new(&flat));
+    let parry = timed("parry3d TriMesh (flattened)", &mut notes, || parry_mesh(&flat));
+    let stats = shared.stats();
+    notes.push(format!(
+        "nodes {}, meshes {} / {}, triangles {}",
+        stats.nodes,
+        stats.meshes,
+        unshared.stats().meshes,
+        stats.instanced_triangles
+    ));
+    let (min, max) = flat.bounds();
+    let rays = Rays::new(&random_rays(min, max, RAYS, seed));
+    let methods = [
+        Method { name: "riss-hier-shared", rays: RAYS, pick: Box::new(|i| riss_pick(&shared, &rays.riss[i])) },
+        Method { name: "riss-hier-unshared", rays: RAYS, pick: Box::new(|i| riss_pick(&unshared, &rays.riss[i])) },
+        Method { name: "riss", rays: RAYS, pick: Box::new(|i| riss_pick(&flat_scene, &rays.riss[i])) },
+        Method { name: "obvhs", rays: RAYS, pick: Box::new(|i| obvhs.pick(&rays.obvhs[i])) },
+        Method { name: "parry3d", rays: RAYS, pick: Box::new(|i| parry_pick(&parry, &rays.parry[i])) },
+        Method { name: "chapter", rays: CHAPTER_RAYS, pick: Box::new(|i| chapter_pick(&flat, &rays.riss[i])) },
+    ];
+    check_agreement(&methods, &mut notes, (max - min).length());
+    let mut report = bench_mesh(criterion, "hierarchy", flat.triangle_count(), &methods, notes);
+    add_diagnostics(&mut report, &obvhs, &rays, &flat, false);
+    report
+}
+
+fn bunny_path() -> PathBuf {
+    std::env::var_os("RISS_BUNNY").map(PathBuf::from).unwrap_or_else(|| {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/meshes/stanford-bunny.obj")
+    })
+}
+
+fn wanted(name: &str) -> bool {
+    match std::env::var("RISS_BENCH_ONLY") {
+        Ok(list) => list.split(',').any(|w| w.trim() == name),
+        Err(_) => true,
+    }
+}
+
+fn ratio(a: Option<f64>, b: Option<f64>) -> Option<f64> {
+    Some(a? / b?)
+}
+
+fn verdict(ok: bool) -> &'static str {
+    if ok { "met" } else { "MISSED" }
+}
+
+fn print_summary(reports: &[MeshReport]) {
+    println!();
+    println!(
+        "==== pick benchmark summary (own timing loop, {RAYS} rays, median of {REPS} interleaved rounds; \
+         chapter: first {CHAPTER_RAYS} rays, median of {CHAPTER_REPS}) ===="
+    );
+    for r in reports {
+        println!("-- {} ({} triangles)", r.name, r.triangles);
+        for note in &r.notes {
+            println!("   {note}");
+        }
+        for (name, t) in &r.times {
+            println!("   {name:<20} {:>12.3} us/ray", t * 1e6);
+        }
+    }
+    println!();
+    println!(
+        "{:<11} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} {:>12} {:>10} {:>10}",
+        "mesh", "tris", "riss us", "obvhs us", "parry us", "chap ms", "riss/obvhs", "riss/parry", "chap/riss", "hier/flat"
+    );
+    for r in reports {
+        let riss = r.time("riss");
+        let hier = r.time("riss-hier-shared");
+        let hier_unshared = r.time("riss-hier-unshared");
+        let fmt = |v: Option<f64>, scale: f64, digits: usize| {
+            v.map_or("-".to_string(), |v| format!("{:.*}", digits, v * scale))
+        };
+        let hier_flat = match (ratio(hier, riss), ratio(hier_unshared, riss)) {
+            (Some(a), Some(b)) => format!("{a:.2}/{b:.2}"),
+            _ => "-".to_string(),
+        };
+        println!(
+            "{:<11} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} {:>12} {:>10} {:>10}",
+            r.name,
+            r.triangles,
+            fmt(riss, 1e6, 3),
+            fmt(r.time("obvhs"), 1e6, 3),
+            fmt(r.time("parry3d"), 1e6, 3),
+            fmt(r.time("chapter"), 1e3, 2),
+            fmt(ratio(riss, r.time("obvhs")), 1.0, 3),
+            fmt(ratio(riss, r.time("parry3d")), 1.0, 3),
+            fmt(ratio(r.time("chapter"), riss), 1.0, 0),
+            hier_flat,
+        );
+    }
+    println!();
+    println!("targets:");
+    for r in reports {
+        let riss = r.time("riss");
+        if let Some(x) = ratio(riss, r.time("obvhs")) {
+            println!("   {:<10} riss/obvhs  {x:.3} <= 1.15: {}", r.name, verdict(x <= 1.15));
+        }
+        if let Some(x) = ratio(riss, r.time("parry3d")) {
+            println!("   {:<10} riss/parry  {x:.3} < 1: {}", r.name, verdict(x < 1.0));
+        }
+        if let Some(x) = ratio(r.time("riss-hier-shared"), r.time("parry3d")) {
+            println!("   {:<10} riss-hier-shared/parry(flattened) {x:.3} < 1: {}", r.name, verdict(x < 1.0));
+        }
+        if let Some(x) = ratio(r.time("chapter"), riss) {
+            if r.triangles >= 1_000_000 {
+                println!("   {:<10} chapter/riss {x:.0} >= 10000: {}", r.name, verdict(x >= 10_000.0));
+            }
+        }
+        for h in ["riss-hier-shared", "riss-hier-unshared"] {
+            if let Some(x) = ratio(r.time(h), riss) {
+                println!("   {:<10} {h}/flattened {x:.2} <= 2: {}", r.name, verdict(x <= 2.0));
+            }
+        }
+    }
+}
+
+fn main() {
+    let mut criterion = Criterion::default()
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2))
+        .configure_from_args();
+    let mut reports = Vec::new();
+    if wanted("sphere") {
+        let mesh = bumpy_sphere(1000, 651);
+        reports.push(bench_single(&mut criterion, "sphere", &mesh, SEED, false));
+    }
+    if wanted("cylinders") {
+        let mesh = thin_cylinders(2000, 126, 11);
+        reports.push(bench_single(&mut criterion, "cylinders", &mesh, SEED + 1, true));
+    }
+    if wanted("hierarchy") {
+        reports.push(bench_hierarchy(&mut criterion, SEED + 2));
+    }
+    if wanted("bunny") {
+        let path = bunny_path();
+        match read_obj_minimal(&path) {
+            Ok(mesh) if mesh.triangle_count() > 0 => {
+                reports.push(bench_single(&mut criterion, "bunny", &mesh, SEED + 3, false));
+            }
+            Ok(_) => println!("note: {} has no triangles; bunny skipped", path.display()),
+            Err(e) => println!("note: Stanford bunny not found at {} ({e}); bunny skipped", path.display()),
+        }
+    }
+    print_summary(&reports);
+    criterion.final_summary();
+}
