@@ -1,4 +1,4 @@
-//! The command line: `riss info` and `riss pick`.
+//! The command line: `riss info`, `riss pick` and `riss convert`.
 //!
 //! ```text
 //! riss info [SCENE] [--json]
@@ -55,6 +55,8 @@ Subcommands (the editor window does not exist yet):
   riss pick SCENE --ray=OX,OY,OZ,DX,DY,DZ [--ray=...]... [--all]
   riss pick SCENE --view top|front|side|persp --size WxH --pixel=X,Y [--pixel=...]... [--all]
       one JSON line per query: the node, triangle, distance and points hit
+  riss convert IN OUT [--local]
+      convert between .obj, .gltf and .glb by the extensions
   riss help [SUBCOMMAND]
 SCENE is an .obj, .gltf or .glb file; '-' or 'default' is the built-in default scene.
 ";
@@ -75,6 +77,8 @@ pub enum Command {
     Info(InfoArgs),
     /// Pick a scene with world rays or view pixels; one JSON line per query.
     Pick(PickArgs),
+    /// Convert between OBJ, .gltf and .glb (by the extensions).
+    Convert(crate::convert_cmd::ConvertArgs),
 }
 
 /// Arguments of `riss info`.
@@ -276,6 +280,7 @@ pub fn run(cli: &Cli, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Er
         }
         Some(Command::Info(args)) => info(args, out, err),
         Some(Command::Pick(args)) => pick(args, out, err),
+        Some(Command::Convert(args)) => crate::convert_cmd::convert(args, out, err),
     }
 }
 

@@ -14,6 +14,7 @@
 //! bad input (a bad file, bad arguments).
 
 pub mod cli;
+pub mod convert_cmd;
 pub mod load;
 pub mod views;
 
@@ -37,6 +38,12 @@ pub enum Error {
         /// What riss-scene refused.
         source: riss_scene::SceneError,
     },
+    /// Saving or converting failed; the target file is unchanged.
+    #[error(transparent)]
+    Persist(#[from] riss_scene::persist::PersistError),
+    /// `riss convert` options that do not fit the output format.
+    #[error("{0}")]
+    ConvertOption(String),
     /// `riss pick` was given no `--ray` and no `--pixel`.
     #[error("pick needs at least one query: --ray=OX,OY,OZ,DX,DY,DZ or --pixel=X,Y")]
     NoQuery,

@@ -10,10 +10,13 @@
 //!   (plane + barycentric), on only the first 20 rays because it is slow.
 //!
 //! Criterion measures each method on each mesh; afterwards the benchmark times the same
-//! batches again with its own loop (median of a few repetitions, same process) and prints
-//! a table with time per ray and the ratios the targets are stated in.
+//! rays again with its own loop (short chunks of rays, each run by every method in turn a
+//! few times; the fastest run of each chunk counts, since load from other processes only
+//! ever adds time) and prints a table with time per ray and the ratios the targets are
+//! stated in. Diagnostic rows (summary only) split riss's cost: obvhs's traversal with
+//! riss's f64 watertight test, obvhs with less reinsertion, obvhs with pre-splitting.
 //!
-//! Run: `cargo bench -p riss-scene --bench pick`. `RISS_BENCH_ONLY=bunny,sphere` limits
+//! Run: `cargo bench -p riss-scene` (or `--bench pick`). `RISS_BENCH_ONLY=bunny,sphere` limits
 //! the meshes (names: sphere, cylinders, hierarchy, bunny).
 
 mod common;
@@ -22,10 +25,10 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use common::{
-    TriMesh, bumpy_sphere, flatten, hierarchy_scene, random_rays, read_obj_minimal, single_node_scene, thin_cylinders,
+    TriMesh, bumpy_sphere, flatten, hierarchy_scene, random_rays, read_obj_minimal,
+    single_node_scene, thin_cylinders,
 };
 use criterion::{Criterion, SamplingMode, Throughput};
-use std::hint::black_box;
 use glam::{DVec3, Vec3A};
 use obvhs::{
     BvhBuildParams,
@@ -37,6 +40,7 @@ use obvhs::{
 use parry3d::query::RayCast;
 use riss_math::{Ray, WatertightRay, ray_triangle_chapter};
 use riss_scene::Scene;
+use std::hint::black_box;
 
 /// Rays per batch for the BVH methods.
 const RAYS: usize = 10_000;
@@ -44,8 +48,10 @@ const RAYS: usize = 10_000;
 const CHAPTER_RAYS: usize = 20;
 /// Seed of the ray generator (each mesh gets its own stream from it).
 const SEED: u64 = 0x5EED_2024;
+/// Rays per interleaved chunk of the summary loop.
+const CHUNK: usize = 250;
 /// Repetitions of the summary loop (the median is reported).
-const REPS: usize = 7;
+const REPS: usize = 5;
 const CHAPTER_REPS: usize = 3;
 
 /// One ray in the three forms the libraries take.
@@ -59,15 +65,23 @@ impl Rays {
     fn new(rays: &[(DVec3, DVec3)]) -> Self {
         let f = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32];
         Self {
-            riss: rays.iter().map(|&(o, d)| Ray::new(o, d).expect("finite ray")).collect(),
+            riss: rays
+                .iter()
+                .map(|&(o, d)| Ray::new(o, d).expect("finite ray"))
+                .collect(),
             obvhs: rays
                 .iter()
-                .map(|&(o, d)| BvhRay::new(Vec3A::from(f(o)), Vec3A::from(f(d)), 0.0, f32::INFINITY))
+                .map(|&(o, d)| {
+                    BvhRay::new(Vec3A::from(f(o)), Vec3A::from(f(d)), 0.0, f32::INFINITY)
+                })
                 .collect(),
             parry: rays
                 .iter()
                 .map(|&(o, d)| {
-                    parry3d::query::Ray::new(parry3d::math::Vector::from(f(o)), parry3d::math::Vector::from(f(d)))
+                    parry3d::query::Ray::new(
+                        parry3d::math::Vector::from(f(o)),
+                        parry3d::math::Vector::from(f(d)),
+                    )
                 })
                 .collect(),
         }
@@ -92,7 +106,11 @@ impl ObvhsMesh {
     fn with_params(mesh: &TriMesh, reinsertion_batch_ratio: f32, pre_split: bool) -> Self {
         let triangles: Vec<Triangle> = mesh
             .triangles()
-            .map(|[a, b, c]| Triangle { v0: a.into(), v1: b.into(), v2: c.into() })
+            .map(|[a, b, c]| Triangle {
+                v0: a.into(),
+                v1: b.into(),
+                v2: c.into(),
+            })
             .collect();
         let params = BvhBuildParams {
             pre_split,
@@ -119,10 +137,11 @@ impl ObvhsMesh {
     /// Triangle tests (leaf callbacks) for this ray.
     fn tests(&self, ray: &BvhRay) -> usize {
         let mut count = 0;
-        self.bvh.ray_traverse(*ray, &mut RayHit::none(), |ray, slot| {
-            count += 1;
-            self.triangles[self.bvh.primitive_indices[slot] as usize].intersect(ray)
-        });
+        self.bvh
+            .ray_traverse(*ray, &mut RayHit::none(), |ray, slot| {
+                count += 1;
+                self.triangles[self.bvh.primitive_indices[slot] as usize].intersect(ray)
+            });
         count
     }
 
@@ -134,24 +153,38 @@ impl ObvhsMesh {
         let mut best = f64::INFINITY;
         self.bvh.ray_traverse(*f32_ray, &mut hit, |_, slot| {
             let t = self.bvh.primitive_indices[slot] as usize;
-            let [a, b, c] = [0, 1, 2].map(|k| mesh.positions[mesh.indices[3 * t + k] as usize].as_dvec3());
+            let [a, b, c] =
+                [0, 1, 2].map(|k| mesh.positions[mesh.indices[3 * t + k] as usize].as_dvec3());
             if let Some(h) = watertight.intersect(a, b, c, best) {
                 best = h.t;
             }
-            if best.is_finite() { (best as f32).next_up() } else { f32::INFINITY }
+            if best.is_finite() {
+                (best as f32).next_up()
+            } else {
+                f32::INFINITY
+            }
         });
         best.is_finite().then_some(best)
     }
 }
 
 fn parry_mesh(mesh: &TriMesh) -> parry3d::shape::TriMesh {
-    let vertices = mesh.positions.iter().map(|p| parry3d::math::Vector::from(p.to_array())).collect();
-    let indices = mesh.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
+    let vertices = mesh
+        .positions
+        .iter()
+        .map(|p| parry3d::math::Vector::from(p.to_array()))
+        .collect();
+    let indices = mesh
+        .indices
+        .chunks_exact(3)
+        .map(|t| [t[0], t[1], t[2]])
+        .collect();
     parry3d::shape::TriMesh::new(vertices, indices).expect("valid parry mesh")
 }
 
 fn parry_pick(mesh: &parry3d::shape::TriMesh, ray: &parry3d::query::Ray) -> Option<f64> {
-    mesh.cast_local_ray_and_get_normal(ray, f32::MAX, false).map(|hit| hit.time_of_impact as f64)
+    mesh.cast_local_ray_and_get_normal(ray, f32::MAX, false)
+        .map(|hit| hit.time_of_impact as f64)
 }
 
 /// The lecture's loop: every triangle, plane + barycentric, keep the nearest.
@@ -159,10 +192,10 @@ fn chapter_pick(mesh: &TriMesh, ray: &Ray) -> Option<f64> {
     let mut best: Option<f64> = None;
     for t in mesh.indices.chunks_exact(3) {
         let [a, b, c] = [t[0], t[1], t[2]].map(|i| mesh.positions[i as usize].as_dvec3());
-        if let Some(hit) = ray_triangle_chapter(ray, a, b, c) {
-            if best.is_none_or(|b| hit.t < b) {
-                best = Some(hit.t);
-            }
+        if let Some(hit) = ray_triangle_chapter(ray, a, b, c)
+            && best.is_none_or(|b| hit.t < b)
+        {
+            best = Some(hit.t);
         }
     }
     best
@@ -175,9 +208,14 @@ fn riss_pick(scene: &Scene, ray: &Ray) -> Option<f64> {
 /// Runs a method over the first `count` rays; returns (hits, sum of t) so that nothing is
 /// optimised away and the methods can be checked against each other.
 fn run_batch(count: usize, pick: &dyn Fn(usize) -> Option<f64>) -> (usize, f64) {
+    run_range(0..count, pick)
+}
+
+/// Runs a method over the rays in `range`.
+fn run_range(range: std::ops::Range<usize>, pick: &dyn Fn(usize) -> Option<f64>) -> (usize, f64) {
     let mut hits = 0;
     let mut sum = 0.0;
-    for i in 0..count {
+    for i in range {
         if let Some(t) = pick(black_box(i)) {
             hits += 1;
             sum += t;
@@ -193,29 +231,65 @@ struct Method<'a> {
     pick: Box<dyn Fn(usize) -> Option<f64> + 'a>,
 }
 
-/// Median seconds per ray of each method over `reps` rounds (`chapter_reps` for the
-/// slow ones). The rounds interleave the methods, so that load from other processes on
-/// the shared machine falls on all of them alike.
-fn times_per_ray(methods: &[Method<'_>], reps: usize, chapter_reps: usize) -> Vec<f64> {
-    let mut samples: Vec<Vec<f64>> = vec![Vec::new(); methods.len()];
-    for round in 0..reps.max(chapter_reps) {
-        for (method, samples) in methods.iter().zip(&mut samples) {
-            let wanted = if method.rays <= CHAPTER_RAYS { chapter_reps } else { reps };
-            if round >= wanted {
-                continue;
+/// Seconds per ray of each method. The rays are cut into chunks of [`CHUNK`] rays (one
+/// ray for the slow methods); each chunk is run `reps` times by every method in turn
+/// (`chapter_reps` for the slow ones), and per method and chunk the fastest and the
+/// median run are kept and summed over the chunks. Load from other processes on the
+/// shared machine only ever adds time and comes in bursts; short interleaved runs let
+/// the fastest one dodge it, and every method sees the same rays.
+fn times_per_ray(methods: &[Method<'_>], reps: usize, chapter_reps: usize) -> Vec<Timing> {
+    let slow = |m: &Method<'_>| m.rays <= CHAPTER_RAYS;
+    let fast_methods: Vec<&Method<'_>> = methods.iter().filter(|m| !slow(m)).collect();
+    let slow_methods: Vec<&Method<'_>> = methods.iter().filter(|m| slow(m)).collect();
+    let mut fast = interleaved(&fast_methods, CHUNK, reps).into_iter();
+    let mut slow_times = interleaved(&slow_methods, 1, chapter_reps).into_iter();
+    methods
+        .iter()
+        .map(|m| {
+            if slow(m) {
+                slow_times.next()
+            } else {
+                fast.next()
             }
-            let start = Instant::now();
-            black_box(run_batch(method.rays, &method.pick));
-            samples.push(start.elapsed().as_secs_f64() / method.rays as f64);
-        }
-    }
-    samples
-        .into_iter()
-        .map(|mut times| {
-            times.sort_by(f64::total_cmp);
-            times[times.len() / 2]
+            .expect("one timing per method")
         })
         .collect()
+}
+
+/// The chunked, interleaved timing of [`times_per_ray`] for methods with equal ray counts.
+fn interleaved(methods: &[&Method<'_>], chunk: usize, reps: usize) -> Vec<Timing> {
+    let rays = methods.first().map_or(0, |m| m.rays);
+    let mut totals = vec![(0.0f64, 0.0f64); methods.len()];
+    for start in (0..rays).step_by(chunk) {
+        let range = start..(start + chunk).min(rays);
+        let mut samples: Vec<Vec<f64>> = vec![Vec::with_capacity(reps); methods.len()];
+        for _ in 0..reps {
+            for (method, samples) in methods.iter().zip(&mut samples) {
+                let clock = Instant::now();
+                black_box(run_range(range.clone(), &method.pick));
+                samples.push(clock.elapsed().as_secs_f64());
+            }
+        }
+        for (total, mut times) in totals.iter_mut().zip(samples) {
+            times.sort_by(f64::total_cmp);
+            total.0 += times[0];
+            total.1 += times[times.len() / 2];
+        }
+    }
+    totals
+        .into_iter()
+        .map(|(min, median)| Timing {
+            min: min / rays as f64,
+            median: median / rays as f64,
+        })
+        .collect()
+}
+
+/// Seconds per ray: the fastest round (used for the ratios) and the median.
+#[derive(Debug, Clone, Copy)]
+struct Timing {
+    min: f64,
+    median: f64,
 }
 
 /// How many rays two methods disagree on (hit vs miss, or t differing by more than
@@ -235,13 +309,16 @@ struct MeshReport {
     name: String,
     triangles: usize,
     /// (method name, seconds per ray).
-    times: Vec<(&'static str, f64)>,
+    times: Vec<(&'static str, Timing)>,
     notes: Vec<String>,
 }
 
 impl MeshReport {
     fn time(&self, method: &str) -> Option<f64> {
-        self.times.iter().find(|(n, _)| *n == method).map(|&(_, t)| t)
+        self.times
+            .iter()
+            .find(|(n, _)| *n == method)
+            .map(|&(_, t)| t.min)
     }
 }
 
@@ -262,33 +339,71 @@ fn bench_mesh(
             group.warm_up_time(Duration::from_millis(100));
             group.measurement_time(Duration::from_secs(1));
         }
-        group.bench_function(method.name, |b| b.iter(|| run_batch(method.rays, &method.pick)));
+        group.bench_function(method.name, |b| {
+            b.iter(|| run_batch(method.rays, &method.pick))
+        });
     }
     group.finish();
-    let times = methods.iter().map(|m| m.name).zip(times_per_ray(methods, REPS, CHAPTER_REPS)).collect();
-    MeshReport { name: name.to_string(), triangles, times, notes }
+    let times = methods
+        .iter()
+        .map(|m| m.name)
+        .zip(times_per_ray(methods, REPS, CHAPTER_REPS))
+        .collect();
+    MeshReport {
+        name: name.to_string(),
+        triangles,
+        times,
+        notes,
+    }
 }
 
 fn timed<T>(what: &str, notes: &mut Vec<String>, f: impl FnOnce() -> T) -> T {
     let start = Instant::now();
     let value = f();
-    notes.push(format!("build {what}: {:.2} s", start.elapsed().as_secs_f64()));
+    notes.push(format!(
+        "build {what}: {:.2} s",
+        start.elapsed().as_secs_f64()
+    ));
     value
 }
 
 /// The standard comparison on one mesh: riss in one node, obvhs, parry, chapter.
-fn bench_single(criterion: &mut Criterion, name: &str, mesh: &TriMesh, seed: u64, pre_split: bool) -> MeshReport {
+fn bench_single(
+    criterion: &mut Criterion,
+    name: &str,
+    mesh: &TriMesh,
+    seed: u64,
+    pre_split: bool,
+) -> MeshReport {
     let mut notes = Vec::new();
-    let scene = timed("riss scene (BVH)", &mut notes, || single_node_scene(name, mesh));
+    let scene = timed("riss scene (BVH)", &mut notes, || {
+        single_node_scene(name, mesh)
+    });
     let obvhs = timed("obvhs CwBvh", &mut notes, || ObvhsMesh::new(mesh));
     let parry = timed("parry3d TriMesh", &mut notes, || parry_mesh(mesh));
     let (min, max) = mesh.bounds();
     let rays = Rays::new(&random_rays(min, max, RAYS, seed));
     let methods = [
-        Method { name: "riss", rays: RAYS, pick: Box::new(|i| riss_pick(&scene, &rays.riss[i])) },
-        Method { name: "obvhs", rays: RAYS, pick: Box::new(|i| obvhs.pick(&rays.obvhs[i])) },
-        Method { name: "parry3d", rays: RAYS, pick: Box::new(|i| parry_pick(&parry, &rays.parry[i])) },
-        Method { name: "chapter", rays: CHAPTER_RAYS, pick: Box::new(|i| chapter_pick(mesh, &rays.riss[i])) },
+        Method {
+            name: "riss",
+            rays: RAYS,
+            pick: Box::new(|i| riss_pick(&scene, &rays.riss[i])),
+        },
+        Method {
+            name: "obvhs",
+            rays: RAYS,
+            pick: Box::new(|i| obvhs.pick(&rays.obvhs[i])),
+        },
+        Method {
+            name: "parry3d",
+            rays: RAYS,
+            pick: Box::new(|i| parry_pick(&parry, &rays.parry[i])),
+        },
+        Method {
+            name: "chapter",
+            rays: CHAPTER_RAYS,
+            pick: Box::new(|i| chapter_pick(mesh, &rays.riss[i])),
+        },
     ];
     check_agreement(&methods, &mut notes, (max - min).length());
     let mut report = bench_mesh(criterion, name, mesh.triangle_count(), &methods, notes);
@@ -300,7 +415,13 @@ fn bench_single(criterion: &mut Criterion, name: &str, mesh: &TriMesh, seed: u64
 /// built with less reinsertion (0.02 instead of riss's 0.25; the build step that
 /// dominates riss's load time); with `pre_split`, obvhs with its triangle pre-splitting.
 /// Also the mean number of triangle tests per ray.
-fn add_diagnostics(report: &mut MeshReport, obvhs: &ObvhsMesh, rays: &Rays, mesh: &TriMesh, pre_split: bool) {
+fn add_diagnostics(
+    report: &mut MeshReport,
+    obvhs: &ObvhsMesh,
+    rays: &Rays,
+    mesh: &TriMesh,
+    pre_split: bool,
+) {
     let mut variants = vec![("obvhs-reins0.02", 0.02, false)];
     if pre_split {
         variants.push(("obvhs-presplit", 0.25, true));
@@ -309,13 +430,24 @@ fn add_diagnostics(report: &mut MeshReport, obvhs: &ObvhsMesh, rays: &Rays, mesh
     for (name, ratio, split) in variants {
         let start = Instant::now();
         let bvh = ObvhsMesh::with_params(mesh, ratio, split);
-        report.notes.push(format!("build {name}: {:.2} s", start.elapsed().as_secs_f64()));
+        report.notes.push(format!(
+            "build {name}: {:.2} s",
+            start.elapsed().as_secs_f64()
+        ));
         built.push((name, bvh));
     }
-    let mean_tests = |bvh: &ObvhsMesh| rays.obvhs.iter().map(|r| bvh.tests(r)).sum::<usize>() as f64 / RAYS as f64;
-    report.notes.push(format!("triangle tests per ray (obvhs, riss's build settings): {:.1}", mean_tests(obvhs)));
+    let mean_tests = |bvh: &ObvhsMesh| {
+        rays.obvhs.iter().map(|r| bvh.tests(r)).sum::<usize>() as f64 / RAYS as f64
+    };
+    report.notes.push(format!(
+        "triangle tests per ray (obvhs, riss's build settings): {:.1}",
+        mean_tests(obvhs)
+    ));
     for (name, bvh) in &built {
-        report.notes.push(format!("triangle tests per ray ({name}): {:.1}", mean_tests(bvh)));
+        report.notes.push(format!(
+            "triangle tests per ray ({name}): {:.1}",
+            mean_tests(bvh)
+        ));
     }
     let mut methods = vec![Method {
         name: "obvhs+f64wt",
@@ -323,10 +455,16 @@ fn add_diagnostics(report: &mut MeshReport, obvhs: &ObvhsMesh, rays: &Rays, mesh
         pick: Box::new(|i| obvhs.pick_watertight(&rays.riss[i], &rays.obvhs[i], mesh)),
     }];
     for (name, bvh) in &built {
-        methods.push(Method { name, rays: RAYS, pick: Box::new(move |i| bvh.pick(&rays.obvhs[i])) });
+        methods.push(Method {
+            name,
+            rays: RAYS,
+            pick: Box::new(move |i| bvh.pick(&rays.obvhs[i])),
+        });
     }
     let times = times_per_ray(&methods, REPS, CHAPTER_REPS);
-    report.times.extend(methods.iter().map(|m| m.name).zip(times));
+    report
+        .times
+        .extend(methods.iter().map(|m| m.name).zip(times));
 }
 
 fn check_agreement(methods: &[Method<'_>], notes: &mut Vec<String>, size: f64) {
@@ -337,7 +475,10 @@ fn check_agreement(methods: &[Method<'_>], notes: &mut Vec<String>, size: f64) {
     for other in &methods[1..] {
         let count = other.rays.min(riss.rays);
         let differ = disagreements(riss, other, count, tolerance);
-        notes.push(format!("{} disagrees with riss on {differ} of {count} rays (|dt| > {tolerance:.1e})", other.name));
+        notes.push(format!(
+            "{} disagrees with riss on {differ} of {count} rays (|dt| > {tolerance:.1e})",
+            other.name
+        ));
     }
 }
 
@@ -345,12 +486,22 @@ fn check_agreement(methods: &[Method<'_>], notes: &mut Vec<String>, size: f64) {
 /// flattened into one node, and the peers on the flattened mesh.
 fn bench_hierarchy(criterion: &mut Criterion, seed: u64) -> MeshReport {
     let mut notes = Vec::new();
-    let shared = timed("riss hierarchy, 16 shared meshes", &mut notes, || hierarchy_scene(true, 7));
-    let unshared = timed("riss hierarchy, 10k meshes", &mut notes, || hierarchy_scene(false, 7));
+    let shared = timed("riss hierarchy, 16 shared meshes", &mut notes, || {
+        hierarchy_scene(true, 7)
+    });
+    let unshared = timed("riss hierarchy, 10k meshes", &mut notes, || {
+        hierarchy_scene(false, 7)
+    });
     let flat = flatten(&shared);
-    let flat_scene = timed("riss flattened (one BVH)", &mut notes, || single_node_scene("flat", &flat));
-    let obvhs = timed("obvhs CwBvh (flattened)", &mut notes, || ObvhsMesh::new(&flat));
-    let parry = timed("parry3d TriMesh (flattened)", &mut notes, || parry_mesh(&flat));
+    let flat_scene = timed("riss flattened (one BVH)", &mut notes, || {
+        single_node_scene("flat", &flat)
+    });
+    let obvhs = timed("obvhs CwBvh (flattened)", &mut notes, || {
+        ObvhsMesh::new(&flat)
+    });
+    let parry = timed("parry3d TriMesh (flattened)", &mut notes, || {
+        parry_mesh(&flat)
+    });
     let stats = shared.stats();
     notes.push(format!(
         "nodes {}, meshes {} / {}, triangles {}",
@@ -362,23 +513,56 @@ fn bench_hierarchy(criterion: &mut Criterion, seed: u64) -> MeshReport {
     let (min, max) = flat.bounds();
     let rays = Rays::new(&random_rays(min, max, RAYS, seed));
     let methods = [
-        Method { name: "riss-hier-shared", rays: RAYS, pick: Box::new(|i| riss_pick(&shared, &rays.riss[i])) },
-        Method { name: "riss-hier-unshared", rays: RAYS, pick: Box::new(|i| riss_pick(&unshared, &rays.riss[i])) },
-        Method { name: "riss", rays: RAYS, pick: Box::new(|i| riss_pick(&flat_scene, &rays.riss[i])) },
-        Method { name: "obvhs", rays: RAYS, pick: Box::new(|i| obvhs.pick(&rays.obvhs[i])) },
-        Method { name: "parry3d", rays: RAYS, pick: Box::new(|i| parry_pick(&parry, &rays.parry[i])) },
-        Method { name: "chapter", rays: CHAPTER_RAYS, pick: Box::new(|i| chapter_pick(&flat, &rays.riss[i])) },
+        Method {
+            name: "riss-hier-shared",
+            rays: RAYS,
+            pick: Box::new(|i| riss_pick(&shared, &rays.riss[i])),
+        },
+        Method {
+            name: "riss-hier-unshared",
+            rays: RAYS,
+            pick: Box::new(|i| riss_pick(&unshared, &rays.riss[i])),
+        },
+        Method {
+            name: "riss",
+            rays: RAYS,
+            pick: Box::new(|i| riss_pick(&flat_scene, &rays.riss[i])),
+        },
+        Method {
+            name: "obvhs",
+            rays: RAYS,
+            pick: Box::new(|i| obvhs.pick(&rays.obvhs[i])),
+        },
+        Method {
+            name: "parry3d",
+            rays: RAYS,
+            pick: Box::new(|i| parry_pick(&parry, &rays.parry[i])),
+        },
+        Method {
+            name: "chapter",
+            rays: CHAPTER_RAYS,
+            pick: Box::new(|i| chapter_pick(&flat, &rays.riss[i])),
+        },
     ];
     check_agreement(&methods, &mut notes, (max - min).length());
-    let mut report = bench_mesh(criterion, "hierarchy", flat.triangle_count(), &methods, notes);
+    let mut report = bench_mesh(
+        criterion,
+        "hierarchy",
+        flat.triangle_count(),
+        &methods,
+        notes,
+    );
     add_diagnostics(&mut report, &obvhs, &rays, &flat, false);
     report
 }
 
 fn bunny_path() -> PathBuf {
-    std::env::var_os("RISS_BUNNY").map(PathBuf::from).unwrap_or_else(|| {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/meshes/stanford-bunny.obj")
-    })
+    std::env::var_os("RISS_BUNNY")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                .join("../../../shared/data/meshes/stanford-bunny.obj")
+        })
 }
 
 fn wanted(name: &str) -> bool {
@@ -399,8 +583,9 @@ fn verdict(ok: bool) -> &'static str {
 fn print_summary(reports: &[MeshReport]) {
     println!();
     println!(
-        "==== pick benchmark summary (own timing loop, {RAYS} rays, median of {REPS} interleaved rounds; \
-         chapter: first {CHAPTER_RAYS} rays, median of {CHAPTER_REPS}) ===="
+        "==== pick benchmark summary (own timing loop: {RAYS} rays in chunks of {CHUNK}, each chunk \
+         run {REPS} times by every method in turn, fastest run per chunk summed, median in \
+         brackets; chapter: first {CHAPTER_RAYS} rays, one at a time, {CHAPTER_REPS} runs) ===="
     );
     for r in reports {
         println!("-- {} ({} triangles)", r.name, r.triangles);
@@ -408,13 +593,26 @@ fn print_summary(reports: &[MeshReport]) {
             println!("   {note}");
         }
         for (name, t) in &r.times {
-            println!("   {name:<20} {:>12.3} us/ray", t * 1e6);
+            println!(
+                "   {name:<20} {:>12.3} us/ray  [{:.3}]",
+                t.min * 1e6,
+                t.median * 1e6
+            );
         }
     }
     println!();
     println!(
         "{:<11} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} {:>12} {:>10} {:>10}",
-        "mesh", "tris", "riss us", "obvhs us", "parry us", "chap ms", "riss/obvhs", "riss/parry", "chap/riss", "hier/flat"
+        "mesh",
+        "tris",
+        "riss us",
+        "obvhs us",
+        "parry us",
+        "chap ms",
+        "riss/obvhs",
+        "riss/parry",
+        "chap/riss",
+        "hier/flat"
     );
     for r in reports {
         let riss = r.time("riss");
@@ -446,22 +644,42 @@ fn print_summary(reports: &[MeshReport]) {
     for r in reports {
         let riss = r.time("riss");
         if let Some(x) = ratio(riss, r.time("obvhs")) {
-            println!("   {:<10} riss/obvhs  {x:.3} <= 1.15: {}", r.name, verdict(x <= 1.15));
+            println!(
+                "   {:<10} riss/obvhs  {x:.3} <= 1.15: {}",
+                r.name,
+                verdict(x <= 1.15)
+            );
         }
         if let Some(x) = ratio(riss, r.time("parry3d")) {
-            println!("   {:<10} riss/parry  {x:.3} < 1: {}", r.name, verdict(x < 1.0));
+            println!(
+                "   {:<10} riss/parry  {x:.3} < 1: {}",
+                r.name,
+                verdict(x < 1.0)
+            );
         }
         if let Some(x) = ratio(r.time("riss-hier-shared"), r.time("parry3d")) {
-            println!("   {:<10} riss-hier-shared/parry(flattened) {x:.3} < 1: {}", r.name, verdict(x < 1.0));
+            println!(
+                "   {:<10} riss-hier-shared/parry(flattened) {x:.3} < 1: {}",
+                r.name,
+                verdict(x < 1.0)
+            );
         }
-        if let Some(x) = ratio(r.time("chapter"), riss) {
-            if r.triangles >= 1_000_000 {
-                println!("   {:<10} chapter/riss {x:.0} >= 10000: {}", r.name, verdict(x >= 10_000.0));
-            }
+        if let Some(x) = ratio(r.time("chapter"), riss)
+            && r.triangles >= 1_000_000
+        {
+            println!(
+                "   {:<10} chapter/riss {x:.0} >= 10000: {}",
+                r.name,
+                verdict(x >= 10_000.0)
+            );
         }
         for h in ["riss-hier-shared", "riss-hier-unshared"] {
             if let Some(x) = ratio(r.time(h), riss) {
-                println!("   {:<10} {h}/flattened {x:.2} <= 2: {}", r.name, verdict(x <= 2.0));
+                println!(
+                    "   {:<10} {h}/flattened {x:.2} <= 2: {}",
+                    r.name,
+                    verdict(x <= 2.0)
+                );
             }
         }
     }
@@ -480,7 +698,13 @@ fn main() {
     }
     if wanted("cylinders") {
         let mesh = thin_cylinders(2000, 126, 11);
-        reports.push(bench_single(&mut criterion, "cylinders", &mesh, SEED + 1, true));
+        reports.push(bench_single(
+            &mut criterion,
+            "cylinders",
+            &mesh,
+            SEED + 1,
+            true,
+        ));
     }
     if wanted("hierarchy") {
         reports.push(bench_hierarchy(&mut criterion, SEED + 2));
@@ -489,10 +713,19 @@ fn main() {
         let path = bunny_path();
         match read_obj_minimal(&path) {
             Ok(mesh) if mesh.triangle_count() > 0 => {
-                reports.push(bench_single(&mut criterion, "bunny", &mesh, SEED + 3, false));
+                reports.push(bench_single(
+                    &mut criterion,
+                    "bunny",
+                    &mesh,
+                    SEED + 3,
+                    false,
+                ));
             }
             Ok(_) => println!("note: {} has no triangles; bunny skipped", path.display()),
-            Err(e) => println!("note: Stanford bunny not found at {} ({e}); bunny skipped", path.display()),
+            Err(e) => println!(
+                "note: Stanford bunny not found at {} ({e}); bunny skipped",
+                path.display()
+            ),
         }
     }
     print_summary(&reports);

@@ -32,7 +32,11 @@ fn resident_bytes() -> Option<usize> {
 
 fn write_obj(path: &Path, mesh: &common::TriMesh) -> std::io::Result<u64> {
     let mut out = BufWriter::with_capacity(1 << 20, std::fs::File::create(path)?);
-    writeln!(out, "# riss load_to_first_pick: bumpy sphere, {} triangles", mesh.triangle_count())?;
+    writeln!(
+        out,
+        "# riss load_to_first_pick: bumpy sphere, {} triangles",
+        mesh.triangle_count()
+    )?;
     writeln!(out, "o sphere")?;
     for p in &mesh.positions {
         writeln!(out, "v {} {} {}", p.x, p.y, p.z)?;
@@ -53,7 +57,9 @@ fn bvh_phases(scene: &Scene) {
         cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh,
         ploc::{PlocBuilder, PlocSearchDistance, SortPrecision},
     };
-    let Some((_, mesh)) = scene.meshes().max_by_key(|(_, m)| m.triangle_count()) else { return };
+    let Some((_, mesh)) = scene.meshes().max_by_key(|(_, m)| m.triangle_count()) else {
+        return;
+    };
     let positions = mesh.positions();
     let t0 = Instant::now();
     let boxes: Vec<Aabb> = mesh
@@ -123,13 +129,22 @@ fn child(path: &Path, triangles: usize) -> i32 {
     };
     let stats = scene.stats();
     if stats.instanced_triangles != triangles {
-        eprintln!("   scene has {} triangles, expected {triangles}", stats.instanced_triangles);
+        eprintln!(
+            "   scene has {} triangles, expected {triangles}",
+            stats.instanced_triangles
+        );
         return 1;
     }
-    let (parse, build, pick) =
-        ((parsed - start).as_secs_f64(), (built - parsed).as_secs_f64(), (picked - built).as_secs_f64());
+    let (parse, build, pick) = (
+        (parsed - start).as_secs_f64(),
+        (built - parsed).as_secs_f64(),
+        (picked - built).as_secs_f64(),
+    );
     let total = parse + build + pick;
-    println!("   first hit: {} triangle {} t {:.6}", hit.path, hit.triangle, hit.t);
+    println!(
+        "   first hit: {} triangle {} t {:.6}",
+        hit.path, hit.triangle, hit.t
+    );
     println!(
         "   parse {parse:.3} s + BVH/scene {build:.3} s + first pick {:.1} us = {total:.3} s (target < 1.5 s: {})",
         pick * 1e6,
@@ -159,10 +174,15 @@ fn parse_phases(path: &Path, scene: &Scene) {
     let t0 = Instant::now();
     let bytes = std::fs::read(path).map(|b| b.len()).unwrap_or(0);
     let t1 = Instant::now();
-    let options = tobj::LoadOptions { triangulate: true, ..Default::default() };
+    let options = tobj::LoadOptions {
+        triangulate: true,
+        ..Default::default()
+    };
     let loaded = tobj::load_obj(path, &options).map(|(models, _)| models.len());
     let t2 = Instant::now();
-    let Some((_, mesh)) = scene.meshes().max_by_key(|(_, m)| m.triangle_count()) else { return };
+    let Some((_, mesh)) = scene.meshes().max_by_key(|(_, m)| m.triangle_count()) else {
+        return;
+    };
     let indices: Vec<u32> = mesh.triangles().iter().flatten().copied().collect();
     let t3 = Instant::now();
     let normals = riss_scene::compute_vertex_normals(mesh.positions(), &indices);
@@ -187,7 +207,10 @@ fn main() {
     let runs: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(1).max(1);
     let mesh = common::bumpy_sphere(1000, 501);
     let triangles = mesh.triangle_count();
-    let path: PathBuf = std::env::temp_dir().join(format!("riss-load-to-first-pick-{}.obj", std::process::id()));
+    let path: PathBuf = std::env::temp_dir().join(format!(
+        "riss-load-to-first-pick-{}.obj",
+        std::process::id()
+    ));
     let bytes = match write_obj(&path, &mesh) {
         Ok(bytes) => bytes,
         Err(e) => {

@@ -125,7 +125,7 @@ pub struct SceneStats {
 
 /// The top-level BVH: a CwBvh over the world boxes of pickable nodes, built in
 /// coordinates relative to `origin` so that f32 keeps precision far from the world origin.
-#[derive(Default)]
+#[derive(Default, Clone)]
 pub(crate) struct TopLevel {
     pub(crate) nodes: Vec<NodeId>,
     pub(crate) bvh: Option<CwBvh>,
@@ -135,8 +135,9 @@ pub(crate) struct TopLevel {
 /// Below this many pickable nodes, the top level is a plain list.
 const TOP_LEVEL_BRUTE_FORCE: usize = 8;
 
-/// The scene: a node arena, shared meshes and the top-level BVH.
-#[derive(Default)]
+/// The scene: a node arena, shared meshes and the top-level BVH. Cloning is cheap for
+/// the geometry (meshes are shared), so a snapshot can go to a background thread.
+#[derive(Default, Clone)]
 pub struct Scene {
     nodes: Vec<Option<Node>>,
     roots: Vec<NodeId>,

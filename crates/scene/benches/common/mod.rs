@@ -69,7 +69,11 @@ impl TriMesh {
     /// The three corners of every triangle.
     pub fn triangles(&self) -> impl Iterator<Item = [Vec3; 3]> + '_ {
         self.indices.chunks_exact(3).map(|t| {
-            [self.positions[t[0] as usize], self.positions[t[1] as usize], self.positions[t[2] as usize]]
+            [
+                self.positions[t[0] as usize],
+                self.positions[t[1] as usize],
+                self.positions[t[2] as usize],
+            ]
         })
     }
 
@@ -122,7 +126,12 @@ pub fn uv_sphere(segments: usize, rings: usize, radius: impl Fn(f64, f64) -> f64
     }
     for ring in 1..rings - 1 {
         for s in 0..segments {
-            let (a, b, c, d) = (at(ring, s), at(ring + 1, s), at(ring + 1, s + 1), at(ring, s + 1));
+            let (a, b, c, d) = (
+                at(ring, s),
+                at(ring + 1, s),
+                at(ring + 1, s + 1),
+                at(ring, s + 1),
+            );
             indices.extend([a, b, c, a, c, d]);
         }
     }
@@ -136,7 +145,8 @@ pub fn uv_sphere(segments: usize, rings: usize, radius: impl Fn(f64, f64) -> f64
 /// `segments * (rings - 1) * 2` triangles: (1000, 651) gives 1.3M, (1000, 501) gives 1M.
 pub fn bumpy_sphere(segments: usize, rings: usize) -> TriMesh {
     uv_sphere(segments, rings, |theta, phi| {
-        1.0 + 0.04 * (5.0 * theta).sin() * (7.0 * phi).sin() + 0.02 * (11.0 * theta + 3.0 * phi).cos()
+        1.0 + 0.04 * (5.0 * theta).sin() * (7.0 * phi).sin()
+            + 0.02 * (11.0 * theta + 3.0 * phi).cos()
     })
 }
 
@@ -147,7 +157,11 @@ pub fn cylinder(segments: usize, radius: f64, length: f64) -> TriMesh {
     for z in [0.0, length] {
         for s in 0..segments {
             let phi = TAU * s as f64 / segments as f64;
-            positions.push(Vec3::new((radius * phi.cos()) as f32, (radius * phi.sin()) as f32, z as f32));
+            positions.push(Vec3::new(
+                (radius * phi.cos()) as f32,
+                (radius * phi.sin()) as f32,
+                z as f32,
+            ));
         }
     }
     let n = segments as u32;
@@ -168,7 +182,10 @@ pub fn cylinder(segments: usize, radius: f64, length: f64) -> TriMesh {
 /// random in a 40-unit cube; merged into one mesh.
 pub fn thin_cylinders(count: usize, segments: usize, seed: u64) -> TriMesh {
     let mut rng = Rng::new(seed);
-    let mut merged = TriMesh { positions: Vec::new(), indices: Vec::new() };
+    let mut merged = TriMesh {
+        positions: Vec::new(),
+        indices: Vec::new(),
+    };
     for i in 0..count {
         let radius = rng.range(0.02, 0.06);
         let length = rng.range(6.0, 14.0);
@@ -178,7 +195,11 @@ pub fn thin_cylinders(count: usize, segments: usize, seed: u64) -> TriMesh {
             _ => rng.direction(),
         };
         let rotation = DQuat::from_rotation_arc(DVec3::Z, axis);
-        let start = DVec3::new(rng.range(-20.0, 20.0), rng.range(-20.0, 20.0), rng.range(-20.0, 20.0));
+        let start = DVec3::new(
+            rng.range(-20.0, 20.0),
+            rng.range(-20.0, 20.0),
+            rng.range(-20.0, 20.0),
+        );
         let mut c = cylinder(segments, radius, length);
         for p in &mut c.positions {
             *p = (start + rotation * p.as_dvec3()).as_vec3();
@@ -192,8 +213,14 @@ pub fn thin_cylinders(count: usize, segments: usize, seed: u64) -> TriMesh {
 /// chosen by `seed`.
 pub fn blob(seed: u64) -> TriMesh {
     let mut rng = Rng::new(seed);
-    let (a, b, k) = (rng.range(0.0, 0.2), rng.range(0.0, TAU), 2.0 + (rng.next_u64() % 3) as f64);
-    uv_sphere(10, 6, move |theta, phi| 1.0 + a * (k * phi + b).sin() * theta.sin())
+    let (a, b, k) = (
+        rng.range(0.0, 0.2),
+        rng.range(0.0, TAU),
+        2.0 + (rng.next_u64() % 3) as f64,
+    );
+    uv_sphere(10, 6, move |theta, phi| {
+        1.0 + a * (k * phi + b).sin() * theta.sin()
+    })
 }
 
 /// The hierarchy case: root -> 100 groups (rotated, uniformly scaled, on a 10 x 10 grid)
@@ -204,7 +231,11 @@ pub fn blob(seed: u64) -> TriMesh {
 pub fn hierarchy_scene(shared: bool, seed: u64) -> Scene {
     const DISTINCT: u64 = 16;
     let mut rng = Rng::new(seed);
-    let mut imported = ImportedScene { nodes: Vec::new(), meshes: Vec::new(), warnings: Vec::new() };
+    let mut imported = ImportedScene {
+        nodes: Vec::new(),
+        meshes: Vec::new(),
+        warnings: Vec::new(),
+    };
     let add_mesh = |imported: &mut ImportedScene, name: String, kind: u64| {
         let m = blob(kind);
         imported.meshes.push(ImportedMesh {
@@ -221,16 +252,19 @@ pub fn hierarchy_scene(shared: bool, seed: u64) -> Scene {
             add_mesh(&mut imported, format!("blob{kind}"), kind);
         }
     }
-    let node = |name: String, parent: Option<usize>, t: Transform, mesh: Option<usize>| ImportedNode {
-        name,
-        parent,
-        translation: t.translation,
-        rotation: t.rotation,
-        scale: t.scale,
-        mesh,
-        visible: true,
-    };
-    imported.nodes.push(node("root".into(), None, Transform::IDENTITY, None));
+    let node =
+        |name: String, parent: Option<usize>, t: Transform, mesh: Option<usize>| ImportedNode {
+            name,
+            parent,
+            translation: t.translation,
+            rotation: t.rotation,
+            scale: t.scale,
+            mesh,
+            visible: true,
+        };
+    imported
+        .nodes
+        .push(node("root".into(), None, Transform::IDENTITY, None));
     let mut counter = 0u64;
     for gx in 0..10 {
         for gz in 0..10 {
@@ -239,19 +273,34 @@ pub fn hierarchy_scene(shared: bool, seed: u64) -> Scene {
                 rotation: rng.rotation(),
                 scale: DVec3::splat(rng.range(0.8, 1.2)),
             };
-            imported.nodes.push(node(format!("g{gx}_{gz}"), Some(0), group, None));
+            imported
+                .nodes
+                .push(node(format!("g{gx}_{gz}"), Some(0), group, None));
             let g = imported.nodes.len() - 1;
             for i in 0..100 {
                 let kind = counter % DISTINCT;
                 counter += 1;
-                let mesh =
-                    if shared { kind as usize } else { add_mesh(&mut imported, format!("blob{counter}"), kind) };
-                let local = Transform {
-                    translation: DVec3::new(rng.range(-5.0, 5.0), rng.range(-5.0, 5.0), rng.range(-5.0, 5.0)),
-                    rotation: rng.rotation(),
-                    scale: DVec3::new(rng.range(0.3, 1.0), rng.range(0.3, 1.0), rng.range(0.3, 1.0)),
+                let mesh = if shared {
+                    kind as usize
+                } else {
+                    add_mesh(&mut imported, format!("blob{counter}"), kind)
                 };
-                imported.nodes.push(node(format!("n{i}"), Some(g), local, Some(mesh)));
+                let local = Transform {
+                    translation: DVec3::new(
+                        rng.range(-5.0, 5.0),
+                        rng.range(-5.0, 5.0),
+                        rng.range(-5.0, 5.0),
+                    ),
+                    rotation: rng.rotation(),
+                    scale: DVec3::new(
+                        rng.range(0.3, 1.0),
+                        rng.range(0.3, 1.0),
+                        rng.range(0.3, 1.0),
+                    ),
+                };
+                imported
+                    .nodes
+                    .push(node(format!("n{i}"), Some(g), local, Some(mesh)));
             }
         }
     }
@@ -260,29 +309,47 @@ pub fn hierarchy_scene(shared: bool, seed: u64) -> Scene {
 
 /// Every mesh node's triangles moved to world space and merged into one mesh.
 pub fn flatten(scene: &Scene) -> TriMesh {
-    let mut merged = TriMesh { positions: Vec::new(), indices: Vec::new() };
+    let mut merged = TriMesh {
+        positions: Vec::new(),
+        indices: Vec::new(),
+    };
     for (_, node) in scene.nodes() {
-        let Some(mesh) = node.mesh().and_then(|m| scene.mesh(m)) else { continue };
+        let Some(mesh) = node.mesh().and_then(|m| scene.mesh(m)) else {
+            continue;
+        };
         let world_from_local = node.world_from_local();
         let base = merged.positions.len() as u32;
+        merged.positions.extend(
+            mesh.positions()
+                .iter()
+                .map(|p| world_from_local.transform_point3(p.as_dvec3()).as_vec3()),
+        );
         merged
-            .positions
-            .extend(mesh.positions().iter().map(|p| world_from_local.transform_point3(p.as_dvec3()).as_vec3()));
-        merged.indices.extend(mesh.triangles().iter().flatten().map(|i| i + base));
+            .indices
+            .extend(mesh.triangles().iter().flatten().map(|i| i + base));
     }
     merged
 }
 
 /// A riss mesh (with its BVH) from generated data.
 pub fn riss_mesh(name: &str, mesh: &TriMesh) -> Mesh {
-    Mesh::new(name, mesh.positions.clone(), &mesh.indices, None, [0.8, 0.8, 0.8, 1.0]).expect("valid mesh")
+    Mesh::new(
+        name,
+        mesh.positions.clone(),
+        &mesh.indices,
+        None,
+        [0.8, 0.8, 0.8, 1.0],
+    )
+    .expect("valid mesh")
 }
 
 /// A scene with the mesh in one root node, identity transform.
 pub fn single_node_scene(name: &str, mesh: &TriMesh) -> Scene {
     let mut scene = Scene::new();
     let id = scene.add_mesh(riss_mesh(name, mesh));
-    scene.add_node(None, name, Transform::IDENTITY, Some(id)).expect("node");
+    scene
+        .add_node(None, name, Transform::IDENTITY, Some(id))
+        .expect("node");
     scene
 }
 
@@ -296,7 +363,11 @@ pub fn random_rays(min: DVec3, max: DVec3, count: usize, seed: u64) -> Vec<(DVec
     (0..count)
         .map(|_| {
             let origin = center + rng.direction() * radius;
-            let target = DVec3::new(rng.range(min.x, max.x), rng.range(min.y, max.y), rng.range(min.z, max.z));
+            let target = DVec3::new(
+                rng.range(min.x, max.x),
+                rng.range(min.y, max.y),
+                rng.range(min.z, max.z),
+            );
             (origin, (target - origin).normalize())
         })
         .collect()
@@ -307,7 +378,10 @@ pub fn random_rays(min: DVec3, max: DVec3, count: usize, seed: u64) -> Vec<(DVec
 pub fn read_obj_minimal(path: &Path) -> std::io::Result<TriMesh> {
     let bytes = std::fs::read(path)?;
     let text = String::from_utf8_lossy(&bytes);
-    let mut mesh = TriMesh { positions: Vec::new(), indices: Vec::new() };
+    let mut mesh = TriMesh {
+        positions: Vec::new(),
+        indices: Vec::new(),
+    };
     for line in text.lines() {
         let mut words = line.split_whitespace();
         match words.next() {

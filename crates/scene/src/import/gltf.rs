@@ -825,7 +825,17 @@ impl<'a> Importer<'a> {
                         }
                         let unit: Option<Vec<Vec3>> = given
                             .iter()
-                            .map(|n| Vec3::from_array(*n).try_normalize())
+                            .map(|n| {
+                                // Keep normals that are unit to f32 precision as they are
+                                // (renormalising moves them by an ulp, and a saved file
+                                // would then not read back bit for bit).
+                                let n = Vec3::from_array(*n);
+                                if (n.length_squared() - 1.0).abs() < 1e-6 {
+                                    Some(n)
+                                } else {
+                                    n.try_normalize()
+                                }
+                            })
                             .collect();
                         match unit {
                             Some(unit) => given_normals.extend(unit),
@@ -1340,6 +1350,25 @@ fn node_transform(
             ));
         }
     }
+    // riss writes the exact f64 transform beside the f32 one; use it when it still
+    // rounds to what the file says (another tool that edited the node wins otherwise).
+    if let Some(exact) = exact_trs(node) {
+        let rounds_to =
+            |values: &[f64], file: &[f32]| values.iter().zip(file).all(|(&v, &f)| v as f32 == f);
+        if rounds_to(&exact[0..3], &translation)
+            && rounds_to(&exact[3..7], &rotation)
+            && rounds_to(&exact[7..10], &scale)
+        {
+            let rotation = DQuat::from_xyzw(exact[3], exact[4], exact[5], exact[6]);
+            if (rotation.length() - 1.0).abs() <= UNIT_QUATERNION_TOLERANCE {
+                return Ok((
+                    DVec3::new(exact[0], exact[1], exact[2]),
+                    rotation,
+                    DVec3::new(exact[7], exact[8], exact[9]),
+                ));
+            }
+        }
+    }
     let translation = DVec3::from_array(translation.map(f64::from));
     let scale = DVec3::from_array(scale.map(f64::from));
     let [x, y, z, w] = rotation.map(f64::from);
@@ -1409,6 +1438,22 @@ fn decompose(ctx: &mut Ctx, node_ptr: &str, matrix: &[f32; 16]) -> (DVec3, DQuat
         );
     }
     (translation, rotation, scale)
+}
+
+/// Reads the exact transform riss saves in `extras.riss.trs` (ten finite numbers:
+/// translation, rotation xyzw, scale), if present and well-formed.
+fn exact_trs(node: &json::Node) -> Option<[f64; 10]> {
+    let raw = node.extras.as_ref()?;
+    let value: json::Value = json::deserialize::from_str(raw.get()).ok()?;
+    let list = value.get("riss")?.get("trs")?.as_array()?;
+    if list.len() != 10 {
+        return None;
+    }
+    let mut out = [0.0; 10];
+    for (slot, item) in out.iter_mut().zip(list) {
+        *slot = item.as_f64().filter(|v| v.is_finite())?;
+    }
+    Some(out)
 }
 
 /// Reads `{"riss": {"visible": false}}` from a node's extras (glTF has no visibility).

@@ -52,6 +52,14 @@ const MAX_WARNINGS: usize = 100;
 /// Material libraries larger than this are not read (a real one is a few KiB).
 const MAX_MTL_BYTES: u64 = 64 << 20;
 
+/// The most elements one OBJ file may have (2^28, as [`super::gltf::MAX_ELEMENTS`]): `v`,
+/// `vt` and `vn` lines each, and triangle indices after triangulation (3 per triangle,
+/// `3 * (n - 2)` for an n-gon, summed over every face). The scan refuses a file at the
+/// line that crosses a limit, before tobj or the triangulation allocate anything. Since
+/// an n-gon with n >= 3 has at most `3 * (n - 2)` corners, the limit on triangle indices
+/// also bounds the vertices that tobj's single index makes (at most one per corner).
+pub const MAX_ELEMENTS: usize = 1 << 28;
+
 /// Polygons with more vertices than this use a grid to find the vertices that could lie
 /// inside a candidate ear; smaller ones scan the remaining vertices.
 const EAR_GRID_MIN_VERTICES: usize = 64;
@@ -98,13 +106,13 @@ pub fn import_obj(path: &Path) -> Result<ImportedScene, ImportError> {
 /// Errors ([`ImportError::Parse`], naming the file and the 1-based line): a NUL byte or
 /// UTF-16 text; a malformed `v`/`vt`/`vn`; a non-finite position (NaN, infinity, or a
 /// number too large for `f32`); a face index that is not a number, is 0, or refers to an
-/// element not defined before its line. Warnings: faces with fewer than 3 vertices and
-/// `l`/`p` elements (dropped); normals that are non-finite, of length 0 or given for only
-/// some vertices (computed instead; a mesh without any gets computed ones silently);
-/// material libraries that are missing, unreadable or outside the model's folder (not
-/// opened); unknown materials; bad MTL lines (ignored); text that is not UTF-8 (read as
-/// Latin-1). Zero-area triangles of real faces are kept, so that triangle indices stay in
-/// file order.
+/// element not defined before its line; more elements than [`MAX_ELEMENTS`] allows.
+/// Warnings: faces with fewer than 3 vertices and `l`/`p` elements (dropped); normals
+/// that are non-finite, of length 0 or given for only some vertices (computed instead; a
+/// mesh without any gets computed ones silently); material libraries that are missing,
+/// unreadable or outside the model's folder (not opened); unknown materials; bad MTL
+/// lines (ignored); text that is not UTF-8 (read as Latin-1). Zero-area triangles of real
+/// faces are kept, so that triangle indices stay in file order.
 pub fn import_obj_bytes(
     path_for_messages: &Path,
     bytes: &[u8],
@@ -113,7 +121,7 @@ pub fn import_obj_bytes(
     let path = path_for_messages;
     let mut warnings = Warnings::new(path);
     let text = decode_text(path, bytes, "OBJ", &mut warnings)?;
-    let mut found = scan(&text, path, &mut warnings)?;
+    let mut found = scan(&text, path, &mut warnings, MAX_ELEMENTS)?;
     if found.needs_colour_strip() {
         // Colours on some vertices only make tobj index colours out of step with
         // positions (or fail with FaceColorOutOfBounds); riss does not use them.
@@ -463,6 +471,8 @@ struct Scan<'a> {
     fixes: Vec<Fix>,
     /// `v`, `vt`, `vn` lines seen so far (at the end: in the file).
     counts: [usize; 3],
+    /// Triangle indices the faces so far make after triangulation (3 per triangle).
+    triangle_indices: usize,
     /// Each material name used by `usemtl`, with the first line using it.
     material_uses: Vec<(&'a str, usize)>,
     /// Line of each `mtllib` that tobj will act on, in order: the k-th call of the
@@ -491,12 +501,25 @@ const ELEMENT_NAMES: [(&str, &str); 3] = [
 ];
 
 /// One pass over all lines: validates what tobj would reject or accept wrongly, and
-/// records the edits that make tobj read the rest as intended.
-fn scan<'a>(text: &'a str, path: &Path, warnings: &mut Warnings) -> Result<Scan<'a>, ImportError> {
+/// records the edits that make tobj read the rest as intended. `limit` is
+/// [`MAX_ELEMENTS`] (smaller in tests).
+fn scan<'a>(
+    text: &'a str,
+    path: &Path,
+    warnings: &mut Warnings,
+    limit: usize,
+) -> Result<Scan<'a>, ImportError> {
     let mut found = Scan::default();
     let mut seen_materials: HashSet<&'a str> = HashSet::new();
     for line in Lines::new(text) {
-        scan_line(&line, path, &mut found, &mut seen_materials, warnings)?;
+        scan_line(
+            &line,
+            path,
+            &mut found,
+            &mut seen_materials,
+            warnings,
+            limit,
+        )?;
         if let Some(cr) = line.lone_cr {
             found.fixes.push(Fix {
                 range: cr..cr + 1,
@@ -513,6 +536,7 @@ fn scan_line<'a>(
     found: &mut Scan<'a>,
     seen_materials: &mut HashSet<&'a str>,
     warnings: &mut Warnings,
+    limit: usize,
 ) -> Result<(), ImportError> {
     let text = line.text;
     let mut words = line.words(text.len());
@@ -538,7 +562,7 @@ fn scan_line<'a>(
                 "vt" => fix_at_end = scan_texcoord(words, found).map_err(error)?,
                 "vn" => scan_normal(words, found, line.number).map_err(error)?,
                 _ => {
-                    if let Some(arity) = scan_face(words, found).map_err(error)? {
+                    if let Some(arity) = scan_face(words, found, limit).map_err(error)? {
                         // tobj would make a zero-area triangle of it: drop the line.
                         found.fixes.push(Fix::delete(line.start..line_end));
                         warnings.warn(Some(line.number), || match arity {
@@ -549,6 +573,13 @@ fn scan_line<'a>(
                         return Ok(());
                     }
                 }
+            }
+            if let Some(k) = (0..3).find(|&k| found.counts[k] > limit) {
+                let (name, keyword) = ELEMENT_NAMES[k];
+                return Err(error(format!(
+                    "more than {limit} `{keyword}` lines: the file has more {name} elements \
+                     than riss reads"
+                )));
             }
             if line.hash.is_some() || fix_at_end.is_some() {
                 found.fixes.push(Fix {
@@ -718,18 +749,33 @@ fn scan_normal<'w>(
     Ok(())
 }
 
-/// Checks an `f` line's indices against the running counts. Returns the arity when the
-/// face has fewer than 3 vertices (to be dropped: tobj would make a zero-area triangle).
+/// Checks an `f` line's indices against the running counts, and the triangle indices of
+/// all faces so far against `limit`. Returns the arity when the face has fewer than 3
+/// vertices (to be dropped: tobj would make a zero-area triangle).
 fn scan_face<'w>(
     words: impl Iterator<Item = &'w str>,
-    found: &Scan<'_>,
+    found: &mut Scan<'_>,
+    limit: usize,
 ) -> Result<Option<usize>, String> {
-    let mut arity = 0;
+    let mut arity = 0usize;
     for word in words {
         check_face_vertex(word, &found.counts)?;
         arity += 1;
     }
-    Ok((arity < 3).then_some(arity))
+    if arity < 3 {
+        return Ok(Some(arity));
+    }
+    let before = found.triangle_indices;
+    found.triangle_indices = before.saturating_add((arity - 2).saturating_mul(3));
+    if found.triangle_indices > limit {
+        return Err(format!(
+            "the faces up to this one make {} triangle indices after triangulation (3 per \
+             triangle, {} for this {arity}-gon), more than riss's limit of {limit}",
+            found.triangle_indices,
+            found.triangle_indices - before
+        ));
+    }
+    Ok(None)
 }
 
 /// Checks one `v`, `v/vt`, `v//vn` or `v/vt/vn` word of a face. Negative indices count
@@ -1776,6 +1822,44 @@ mod tests {
         let (tris, how) = clip(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0], [4.0, 0.0]]);
         assert_eq!(how, Triangulated::Fan);
         assert_eq!(tris.len(), 9);
+    }
+
+    /// The line and message of the scan's error, or `None` when the scan passes.
+    fn scan_error(text: &str, limit: usize) -> Option<(usize, String)> {
+        let path = Path::new("limit.obj");
+        let mut warnings = Warnings::new(path);
+        match scan(text, path, &mut warnings, limit) {
+            Ok(_) => None,
+            Err(ImportError::Parse { line, message, .. }) => Some((line, message)),
+            Err(other) => panic!("{other}"),
+        }
+    }
+
+    #[test]
+    fn element_limits_are_checked_at_the_line_that_crosses_them() {
+        let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3 4\nf 1 2 3\nvt 0 0\nvn 0 0 1\n";
+        // A quad makes 2 triangles (6 indices) and a triangle 1 (3): 9 in all.
+        assert_eq!(scan_error(text, 9), None);
+        let (line, message) = scan_error(text, 8).unwrap();
+        assert_eq!(line, 6, "{message}");
+        assert!(message.contains("9 triangle indices"), "{message}");
+        assert!(message.contains("limit of 8"), "{message}");
+        let (line, message) = scan_error(text, 5).unwrap();
+        assert_eq!(line, 5, "{message}");
+        assert!(message.contains("4-gon"), "{message}");
+        // Four `v` lines cross a limit of 3 at the fourth.
+        let (line, message) = scan_error(text, 3).unwrap();
+        assert_eq!(line, 4, "{message}");
+        assert!(message.contains("`v`"), "{message}");
+        // `vt` and `vn` lines count too.
+        let (line, message) = scan_error("vt 0 0\nvt 1 1\n", 1).unwrap();
+        assert_eq!(line, 2, "{message}");
+        assert!(message.contains("`vt`"), "{message}");
+        let (line, message) = scan_error("vn 0 0 1\nvn 0 1 0\n", 1).unwrap();
+        assert_eq!(line, 2, "{message}");
+        assert!(message.contains("`vn`"), "{message}");
+        // Dropped faces (fewer than 3 vertices) make no triangles.
+        assert_eq!(scan_error("v 0 0 0\nf 1 1\nf 1\n", 0), None);
     }
 
     #[test]

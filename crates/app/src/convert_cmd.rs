@@ -1,0 +1,75 @@
+//! `riss convert IN OUT`: converts between OBJ, .gltf and .glb by the extensions.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use clap::Args;
+use riss_scene::persist::{ObjSpace, PersistError, obj::export_obj, save_scene};
+
+use crate::Error;
+use crate::load::{SceneSource, load_scene};
+
+/// Arguments of `riss convert`.
+#[derive(Debug, Args)]
+pub struct ConvertArgs {
+    /// The scene to read (`.obj`, `.gltf`, `.glb`; `-` or `default` for the default scene).
+    pub input: String,
+    /// The file to write; its extension picks the format (`.glb`, `.gltf`, `.obj` with an
+    /// `.mtl` beside it). Written crash-safely: a failure leaves any old file as it was.
+    pub output: PathBuf,
+    /// For OBJ output: write every node's vertices in its local frame instead of world
+    /// coordinates.
+    #[arg(long)]
+    pub local: bool,
+}
+
+/// Runs `riss convert`: reads, writes, and reports what was written to `out`; import
+/// warnings go to `err`.
+pub fn convert(args: &ConvertArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Error> {
+    let loaded = load_scene(&SceneSource::from_arg(&args.input))?;
+    for warning in &loaded.warnings {
+        let _ = writeln!(err, "warning: {warning}");
+    }
+    let scene = &loaded.scene;
+    let extension = args
+        .output
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match extension.as_deref() {
+        Some("obj") => {
+            let space = if args.local {
+                ObjSpace::Local
+            } else {
+                ObjSpace::World
+            };
+            export_obj(scene, &args.output, space)?;
+        }
+        Some("glb") | Some("gltf") => {
+            if args.local {
+                return Err(Error::ConvertOption(
+                    "--local applies only to OBJ output".into(),
+                ));
+            }
+            save_scene(scene, &args.output, None)?;
+        }
+        _ => {
+            return Err(PersistError::UnsupportedFormat {
+                path: args.output.clone(),
+            }
+            .into());
+        }
+    }
+    let stats = scene.stats();
+    writeln!(
+        out,
+        "{} -> {}: {} nodes, {} meshes, {} triangles",
+        loaded.source.label(),
+        args.output.display(),
+        stats.nodes,
+        stats.meshes,
+        stats.stored_triangles
+    )
+    .map_err(Error::Output)?;
+    Ok(())
+}

@@ -1,0 +1,104 @@
+//! `riss convert` between OBJ, .gltf and .glb.
+
+use riss::cli::run_args;
+use riss_scene::Scene;
+use riss_scene::import::import_file;
+
+fn run(args: &[&str]) -> (Result<(), riss::Error>, String, String) {
+    let mut out = Vec::new();
+    let mut err = Vec::new();
+    let mut full = vec!["riss"];
+    full.extend_from_slice(args);
+    let result = run_args(
+        full.iter().map(std::ffi::OsString::from),
+        &mut out,
+        &mut err,
+    );
+    (
+        result,
+        String::from_utf8(out).unwrap(),
+        String::from_utf8(err).unwrap(),
+    )
+}
+
+fn load(path: &std::path::Path) -> Scene {
+    Scene::from_imported(import_file(path).unwrap()).unwrap()
+}
+
+#[test]
+fn converts_through_every_format_and_keeps_the_triangles() {
+    let dir = std::env::temp_dir().join(format!("riss-convert-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let glb = dir.join("scene.glb");
+    let gltf = dir.join("scene.gltf");
+    let obj = dir.join("scene.obj");
+    let (result, out, _) = run(&["convert", "default", glb.to_str().unwrap()]);
+    result.unwrap();
+    assert!(
+        out.contains("16 nodes") && out.contains("260 triangles"),
+        "{out}"
+    );
+    run(&["convert", glb.to_str().unwrap(), gltf.to_str().unwrap()])
+        .0
+        .unwrap();
+    run(&["convert", gltf.to_str().unwrap(), obj.to_str().unwrap()])
+        .0
+        .unwrap();
+    assert!(dir.join("scene.mtl").exists());
+    let from_glb = load(&glb);
+    let from_gltf = load(&gltf);
+    let paths = |s: &Scene| {
+        s.depth_first()
+            .into_iter()
+            .map(|(id, _)| s.path(id).unwrap())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(paths(&from_glb), paths(&from_gltf));
+    assert_eq!(from_glb.stats(), from_gltf.stats());
+    // OBJ flattens the hierarchy into world-space groups: every drawn triangle survives.
+    let from_obj = load(&obj);
+    assert_eq!(
+        from_obj.stats().stored_triangles,
+        from_glb.stats().instanced_triangles
+    );
+    let (a, b) = (from_glb.visible_world_aabb(), from_obj.visible_world_aabb());
+    // The OBJ also has the hidden cover; its box is at least the visible one.
+    assert!(
+        b.min.cmple(a.min + 1e-6).all() && b.max.cmpge(a.max - 1e-6).all(),
+        "{a:?} {b:?}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_outputs_are_clear_errors_and_write_nothing() {
+    let dir = std::env::temp_dir().join(format!("riss-convert-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let stl = dir.join("scene.stl");
+    let (result, _, _) = run(&["convert", "-", stl.to_str().unwrap()]);
+    let message = result.unwrap_err().to_string();
+    assert!(
+        message.contains("scene.stl") && message.contains("unsupported"),
+        "{message}"
+    );
+    assert!(!stl.exists());
+    let (result, _, _) = run(&[
+        "convert",
+        "-",
+        dir.join("x.glb").to_str().unwrap(),
+        "--local",
+    ]);
+    assert!(result.unwrap_err().to_string().contains("--local"));
+    let (result, _, _) = run(&[
+        "convert",
+        dir.join("missing.obj").to_str().unwrap(),
+        dir.join("y.glb").to_str().unwrap(),
+    ]);
+    assert!(result.unwrap_err().to_string().contains("missing.obj"));
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        0,
+        "nothing written"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
