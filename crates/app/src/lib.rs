@@ -15,6 +15,7 @@
 
 pub mod cli;
 pub mod convert_cmd;
+pub mod editor;
 pub mod load;
 pub mod views;
 

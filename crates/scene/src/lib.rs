@@ -22,7 +22,7 @@ mod transform;
 
 pub use mesh::{Mesh, compute_vertex_normals};
 pub use pick::{Hit, PickOptions};
-pub use scene::{MeshId, Node, NodeId, Scene, SceneStats};
+pub use scene::{MeshId, Node, NodeId, RemovedSubtree, Scene, SceneStats};
 pub use transform::Transform;
 
 /// Why a scene operation was refused.

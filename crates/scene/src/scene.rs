@@ -108,6 +108,27 @@ impl Node {
     }
 }
 
+/// Nodes taken out of a scene by [`Scene::remove`], to be put back by [`Scene::restore`].
+#[derive(Debug, Clone)]
+pub struct RemovedSubtree {
+    root: NodeId,
+    parent: Option<NodeId>,
+    index: usize,
+    nodes: Vec<(NodeId, Node)>,
+}
+
+impl RemovedSubtree {
+    /// The removed node that was the subtree's root.
+    pub fn root(&self) -> NodeId {
+        self.root
+    }
+
+    /// Every removed id, parents first.
+    pub fn ids(&self) -> Vec<NodeId> {
+        self.nodes.iter().map(|(id, _)| *id).collect()
+    }
+}
+
 /// Sizes of a scene, for reports.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SceneStats {
@@ -438,12 +459,14 @@ impl Scene {
         Ok(())
     }
 
-    /// Deletes a node and its subtree; returns the deleted ids (parents first). The ids
-    /// are never given to another node.
-    pub fn remove(&mut self, id: NodeId) -> Result<Vec<NodeId>, SceneError> {
+    /// Deletes a node and its subtree. The ids are never given to another node, and the
+    /// returned [`RemovedSubtree`] can put the nodes back exactly ([`Scene::restore`]),
+    /// which is how the editor undoes a delete.
+    pub fn remove(&mut self, id: NodeId) -> Result<RemovedSubtree, SceneError> {
         let parent = self.get(id)?.parent;
+        let index = self.child_index(id).unwrap_or(0);
         self.detach(id)?;
-        let mut removed = Vec::new();
+        let mut nodes = Vec::new();
         let mut stack = vec![id];
         while let Some(current) = stack.pop() {
             if let Some(node) = self
@@ -451,15 +474,102 @@ impl Scene {
                 .get_mut(current.0 as usize)
                 .and_then(Option::take)
             {
-                removed.push(current);
                 stack.extend(node.children.iter().rev());
+                nodes.push((current, node));
             }
         }
         if let Some(p) = parent {
             self.refresh_ancestors(p);
         }
         self.rebuild_top_level();
-        Ok(removed)
+        Ok(RemovedSubtree {
+            root: id,
+            parent,
+            index,
+            nodes,
+        })
+    }
+
+    /// Puts a removed subtree back where it was: same ids, same place among its
+    /// siblings, same transforms. Fails if its parent no longer exists.
+    pub fn restore(&mut self, removed: RemovedSubtree) -> Result<(), SceneError> {
+        let RemovedSubtree {
+            root,
+            parent,
+            index,
+            nodes,
+        } = removed;
+        if let Some(p) = parent {
+            self.get(p)?;
+        }
+        // Check every slot first, so that a refused restore changes nothing.
+        if let Some((id, _)) = nodes
+            .iter()
+            .find(|(id, _)| !matches!(self.nodes.get(id.0 as usize), Some(None)))
+        {
+            return Err(SceneError::NoSuchNode(id.0));
+        }
+        for (id, node) in nodes {
+            self.nodes[id.0 as usize] = Some(node);
+        }
+        let siblings = match parent {
+            Some(p) => &mut self.node_mut(p)?.children,
+            None => &mut self.roots,
+        };
+        siblings.insert(index.min(siblings.len()), root);
+        self.refresh_subtree(root);
+        Ok(())
+    }
+
+    /// The node's position among its siblings (its parent's children, or the roots).
+    pub fn child_index(&self, id: NodeId) -> Option<usize> {
+        let siblings = match self.node(id)?.parent {
+            Some(p) => &self.node(p)?.children,
+            None => &self.roots,
+        };
+        siblings.iter().position(|&c| c == id)
+    }
+
+    /// Moves a node under `new_parent` (or to the roots) at position `index` among its
+    /// new siblings (clamped; `None` appends), with the given local transform. The
+    /// low-level form of [`Scene::reparent`] that undo uses to restore an exact state.
+    pub fn move_node(
+        &mut self,
+        id: NodeId,
+        new_parent: Option<NodeId>,
+        index: Option<usize>,
+        local: Transform,
+    ) -> Result<(), SceneError> {
+        self.get(id)?;
+        if !local.is_finite() {
+            return Err(SceneError::NonFiniteTransform(id.0));
+        }
+        if let Some(p) = new_parent {
+            self.get(p)?;
+            if self.is_ancestor_or_self(id, p) {
+                return Err(SceneError::CycleInHierarchy {
+                    node: id.0,
+                    new_parent: p.0,
+                });
+            }
+        }
+        let old_parent = self.get(id)?.parent;
+        self.detach(id)?;
+        let siblings = match new_parent {
+            Some(p) => &mut self.node_mut(p)?.children,
+            None => &mut self.roots,
+        };
+        let at = index.unwrap_or(siblings.len()).min(siblings.len());
+        siblings.insert(at, id);
+        let node = self.node_mut(id)?;
+        node.parent = new_parent;
+        node.local = local;
+        self.refresh_subtree(id);
+        if let Some(p) = old_parent {
+            self.refresh_ancestors(p);
+        }
+        self.rebuild_top_level();
+        Ok(())
     }
 
     /// The box of every effectively visible node, in world space (EMPTY for none).

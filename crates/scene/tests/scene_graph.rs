@@ -183,7 +183,7 @@ fn visibility_rename_delete_and_stable_ids() {
     scene.rename(c, "renamed").unwrap();
     assert_eq!(scene.path(c).unwrap(), "a/b/renamed");
     let removed = scene.remove(b).unwrap();
-    assert_eq!(removed, vec![b, c]);
+    assert_eq!(removed.ids(), vec![b, c]);
     assert!(scene.node(b).is_none() && scene.node(c).is_none());
     assert_eq!(scene.rename(c, "x"), Err(SceneError::NoSuchNode(c.index())));
     assert!(scene.node(a).unwrap().children().is_empty());
@@ -251,4 +251,54 @@ fn invalid_meshes_are_errors() {
     .unwrap();
     assert_eq!(ok.triangle_count(), 1);
     assert!(!ok.has_bvh());
+}
+
+#[test]
+fn removed_subtrees_and_moves_restore_exactly() {
+    let mut scene = Scene::new();
+    let cube = scene.add_mesh(unit_cube());
+    let a = scene
+        .add_node(None, "a", Transform::from_translation(DVec3::X), None)
+        .unwrap();
+    let b = scene
+        .add_node(Some(a), "b", Transform::IDENTITY, Some(cube))
+        .unwrap();
+    let c = scene
+        .add_node(
+            Some(a),
+            "c",
+            Transform::from_translation(DVec3::Y),
+            Some(cube),
+        )
+        .unwrap();
+    let d = scene
+        .add_node(Some(b), "d", Transform::IDENTITY, Some(cube))
+        .unwrap();
+    let before = scene.node(a).unwrap().subtree_aabb();
+    let removed = scene.remove(b).unwrap();
+    assert_eq!(removed.root(), b);
+    assert_eq!(scene.node(a).unwrap().children(), &[c]);
+    scene.restore(removed).unwrap();
+    // Same ids, same sibling order, same boxes.
+    assert_eq!(scene.node(a).unwrap().children(), &[b, c]);
+    assert_eq!(scene.node(b).unwrap().children(), &[d]);
+    assert_eq!(scene.node(a).unwrap().subtree_aabb(), before);
+    assert_eq!(scene.child_index(c), Some(1));
+    // move_node puts a node at an exact place with an exact local transform.
+    scene
+        .move_node(c, None, Some(0), Transform::from_translation(DVec3::Z))
+        .unwrap();
+    assert_eq!(scene.roots(), &[c, a]);
+    assert_eq!(
+        scene.node(c).unwrap().world_from_local().translation,
+        DVec3::Z
+    );
+    assert!(matches!(
+        scene.move_node(a, Some(d), None, Transform::IDENTITY),
+        Err(SceneError::CycleInHierarchy { .. })
+    ));
+    // A subtree whose parent is gone cannot come back.
+    let removed = scene.remove(d).unwrap();
+    scene.remove(b).unwrap();
+    assert!(scene.restore(removed).is_err());
 }

@@ -1,0 +1,301 @@
+//! Undo and redo of every edit, grouped the way a user thinks of them (one drag is one
+//! step), after Fyrox's command stack: each [`Edit`] knows how to apply and revert itself.
+
+use riss_scene::{NodeId, RemovedSubtree, Scene, SceneError, Transform};
+
+/// What the editor edits: the scene and which nodes are selected.
+#[derive(Debug, Clone, Default)]
+pub struct Document {
+    /// The scene.
+    pub scene: Scene,
+    /// Selected nodes, in the order they were selected (the last is the active one).
+    pub selected: Vec<NodeId>,
+}
+
+/// Where a node sits in the hierarchy: parent, position among siblings, local transform.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Placement {
+    /// The parent (`None` for a root).
+    pub parent: Option<NodeId>,
+    /// Position among the siblings.
+    pub index: usize,
+    /// The local transform.
+    pub local: Transform,
+}
+
+impl Placement {
+    /// The node's current placement.
+    pub fn of(scene: &Scene, node: NodeId) -> Result<Self, SceneError> {
+        let n = scene
+            .node(node)
+            .ok_or(SceneError::NoSuchNode(node.index()))?;
+        Ok(Self {
+            parent: n.parent(),
+            index: scene.child_index(node).unwrap_or(0),
+            local: *n.local_transform(),
+        })
+    }
+}
+
+/// One reversible change of a [`Document`].
+#[derive(Debug, Clone)]
+pub enum Edit {
+    /// A node's local transform changed.
+    Transform {
+        /// The node.
+        node: NodeId,
+        /// Before.
+        before: Transform,
+        /// After.
+        after: Transform,
+    },
+    /// A node was renamed.
+    Rename {
+        /// The node.
+        node: NodeId,
+        /// Before.
+        before: String,
+        /// After.
+        after: String,
+    },
+    /// A node was shown or hidden.
+    Visibility {
+        /// The node.
+        node: NodeId,
+        /// Before.
+        before: bool,
+        /// After.
+        after: bool,
+    },
+    /// A node moved in the hierarchy (reparent, reorder).
+    Move {
+        /// The node.
+        node: NodeId,
+        /// Before.
+        before: Placement,
+        /// After.
+        after: Placement,
+    },
+    /// A node and its subtree were deleted; holds them while deleted.
+    Delete {
+        /// The subtree's root.
+        node: NodeId,
+        /// The removed nodes (filled when applied).
+        removed: Option<RemovedSubtree>,
+        /// The selection before the delete, which drops the deleted nodes from it
+        /// (filled when applied).
+        selected_before: Vec<NodeId>,
+    },
+    /// The node selection changed.
+    Selection {
+        /// Before.
+        before: Vec<NodeId>,
+        /// After.
+        after: Vec<NodeId>,
+    },
+}
+
+impl Edit {
+    /// A delete of `node` (and its subtree), ready to apply.
+    pub fn delete(node: NodeId) -> Self {
+        Edit::Delete {
+            node,
+            removed: None,
+            selected_before: Vec::new(),
+        }
+    }
+
+    fn apply(&mut self, doc: &mut Document) -> Result<(), SceneError> {
+        match self {
+            Edit::Transform { node, after, .. } => doc.scene.set_local_transform(*node, *after),
+            Edit::Rename { node, after, .. } => doc.scene.rename(*node, after.clone()),
+            Edit::Visibility { node, after, .. } => doc.scene.set_visible(*node, *after),
+            Edit::Move { node, after, .. } => {
+                doc.scene
+                    .move_node(*node, after.parent, Some(after.index), after.local)
+            }
+            Edit::Delete {
+                node,
+                removed,
+                selected_before,
+            } => {
+                let subtree = doc.scene.remove(*node)?;
+                let gone = subtree.ids();
+                selected_before.clone_from(&doc.selected);
+                doc.selected.retain(|id| !gone.contains(id));
+                *removed = Some(subtree);
+                Ok(())
+            }
+            Edit::Selection { after, .. } => {
+                doc.selected = after.clone();
+                Ok(())
+            }
+        }
+    }
+
+    fn revert(&mut self, doc: &mut Document) -> Result<(), SceneError> {
+        match self {
+            Edit::Transform { node, before, .. } => doc.scene.set_local_transform(*node, *before),
+            Edit::Rename { node, before, .. } => doc.scene.rename(*node, before.clone()),
+            Edit::Visibility { node, before, .. } => doc.scene.set_visible(*node, *before),
+            Edit::Move { node, before, .. } => {
+                doc.scene
+                    .move_node(*node, before.parent, Some(before.index), before.local)
+            }
+            Edit::Delete {
+                removed,
+                selected_before,
+                ..
+            } => {
+                if let Some(subtree) = removed.take() {
+                    doc.scene.restore(subtree)?;
+                }
+                doc.selected.clone_from(selected_before);
+                Ok(())
+            }
+            Edit::Selection { before, .. } => {
+                doc.selected = before.clone();
+                Ok(())
+            }
+        }
+    }
+
+    /// Folds `next` into this edit when both change the same thing (a drag's many
+    /// transform steps become one): keeps this `before` and takes `next`'s `after`.
+    fn absorb(&mut self, next: &Edit) -> bool {
+        match (self, next) {
+            (
+                Edit::Transform { node, after, .. },
+                Edit::Transform {
+                    node: n, after: a, ..
+                },
+            ) if node == n => {
+                *after = *a;
+                true
+            }
+            (
+                Edit::Rename { node, after, .. },
+                Edit::Rename {
+                    node: n, after: a, ..
+                },
+            ) if node == n => {
+                after.clone_from(a);
+                true
+            }
+            (Edit::Selection { after, .. }, Edit::Selection { after: a, .. }) => {
+                after.clone_from(a);
+                true
+            }
+            _ => false,
+        }
+    }
+}
+
+/// A group of edits undone and redone as one step.
+#[derive(Debug, Clone)]
+struct Step {
+    label: String,
+    edits: Vec<Edit>,
+}
+
+/// The undo and redo stacks.
+#[derive(Debug, Default)]
+pub struct History {
+    undo: Vec<Step>,
+    redo: Vec<Step>,
+    open: Option<Step>,
+}
+
+impl History {
+    /// An empty history.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Starts a step that collects every edit until [`History::end_step`] (a drag, a
+    /// typed transform, a multi-node delete). Nested calls join the open step.
+    pub fn begin_step(&mut self, label: impl Into<String>) {
+        if self.open.is_none() {
+            self.open = Some(Step {
+                label: label.into(),
+                edits: Vec::new(),
+            });
+        }
+    }
+
+    /// Closes the open step; an empty step is dropped.
+    pub fn end_step(&mut self) {
+        if let Some(step) = self.open.take()
+            && !step.edits.is_empty()
+        {
+            self.undo.push(step);
+            self.redo.clear();
+        }
+    }
+
+    /// Applies an edit to the document and records it: in the open step (merged with
+    /// the previous edit of the same thing), or as a step of its own. An edit that
+    /// fails changes nothing and is not recorded.
+    pub fn apply(
+        &mut self,
+        doc: &mut Document,
+        label: &str,
+        mut edit: Edit,
+    ) -> Result<(), SceneError> {
+        edit.apply(doc)?;
+        match &mut self.open {
+            Some(step) => {
+                if !step.edits.last_mut().is_some_and(|last| last.absorb(&edit)) {
+                    step.edits.push(edit);
+                }
+            }
+            None => {
+                self.undo.push(Step {
+                    label: label.to_owned(),
+                    edits: vec![edit],
+                });
+                self.redo.clear();
+            }
+        }
+        Ok(())
+    }
+
+    /// Undoes the last step (closing an open one first); returns its label, or `None`
+    /// when there is nothing to undo.
+    pub fn undo(&mut self, doc: &mut Document) -> Result<Option<String>, SceneError> {
+        self.end_step();
+        let Some(mut step) = self.undo.pop() else {
+            return Ok(None);
+        };
+        for edit in step.edits.iter_mut().rev() {
+            edit.revert(doc)?;
+        }
+        let label = step.label.clone();
+        self.redo.push(step);
+        Ok(Some(label))
+    }
+
+    /// Redoes the last undone step; returns its label, or `None`.
+    pub fn redo(&mut self, doc: &mut Document) -> Result<Option<String>, SceneError> {
+        self.end_step();
+        let Some(mut step) = self.redo.pop() else {
+            return Ok(None);
+        };
+        for edit in step.edits.iter_mut() {
+            edit.apply(doc)?;
+        }
+        let label = step.label.clone();
+        self.undo.push(step);
+        Ok(Some(label))
+    }
+
+    /// Label of the step [`History::undo`] would undo.
+    pub fn undo_label(&self) -> Option<&str> {
+        self.undo.last().map(|s| s.label.as_str())
+    }
+
+    /// Label of the step [`History::redo`] would redo.
+    pub fn redo_label(&self) -> Option<&str> {
+        self.redo.last().map(|s| s.label.as_str())
+    }
+}

@@ -1,0 +1,6 @@
+//! Editor logic in plain Rust (no window types), so that it is tested directly: the
+//! document being edited and its undo history.
+
+pub mod history;
+
+pub use history::{Document, Edit, History, Placement};

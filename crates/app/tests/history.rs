@@ -1,0 +1,244 @@
+//! Undo/redo: random edit sequences undone and redone return the document to exactly
+//! each earlier state.
+
+use glam::{DQuat, DVec3};
+use riss::editor::{Document, Edit, History, Placement};
+use riss::load::{SceneSource, load_scene};
+use riss_scene::{NodeId, Transform};
+
+/// Everything that must come back: ids, names, hierarchy order, transforms (bits),
+/// visibility, world boxes, selection.
+fn snapshot(doc: &Document) -> String {
+    let scene = &doc.scene;
+    let mut out = String::new();
+    for (id, depth) in scene.depth_first() {
+        let n = scene.node(id).unwrap();
+        let t = n.local_transform();
+        let bits: Vec<u64> = t
+            .translation
+            .to_array()
+            .into_iter()
+            .chain(t.rotation.to_array())
+            .chain(t.scale.to_array())
+            .map(f64::to_bits)
+            .collect();
+        let b = n.subtree_aabb();
+        out += &format!(
+            "{depth} {id} {} {} {bits:?} {:?} {:?}\n",
+            n.name(),
+            n.visible(),
+            b.min.to_array(),
+            b.max.to_array()
+        );
+    }
+    out + &format!("selected {:?}", doc.selected)
+}
+
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+    fn pick<T: Copy>(&mut self, items: &[T]) -> Option<T> {
+        (!items.is_empty()).then(|| items[(self.next() % items.len() as u64) as usize])
+    }
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn random_edit(doc: &Document, rng: &mut Rng) -> Option<Edit> {
+    let ids: Vec<NodeId> = doc.scene.nodes().map(|(id, _)| id).collect();
+    let node = rng.pick(&ids)?;
+    let n = doc.scene.node(node)?;
+    Some(match rng.next() % 6 {
+        0 => Edit::Transform {
+            node,
+            before: *n.local_transform(),
+            after: Transform {
+                translation: DVec3::new(rng.unit(), rng.unit(), rng.unit()) * 3.0,
+                rotation: DQuat::from_rotation_y(rng.unit() * 6.0),
+                scale: DVec3::splat(0.5 + rng.unit()),
+            },
+        },
+        1 => Edit::Rename {
+            node,
+            before: n.name().to_owned(),
+            after: format!("renamed{}", rng.next() % 100),
+        },
+        2 => Edit::Visibility {
+            node,
+            before: n.visible(),
+            after: !n.visible(),
+        },
+        3 => {
+            let parents: Vec<Option<NodeId>> = std::iter::once(None)
+                .chain(
+                    ids.iter()
+                        .copied()
+                        .filter(|&p| !doc.scene.is_ancestor_or_self(node, p))
+                        .map(Some),
+                )
+                .collect();
+            let parent = rng.pick(&parents)?;
+            let siblings = parent.map_or(doc.scene.roots().len(), |p| {
+                doc.scene.node(p).unwrap().children().len()
+            });
+            let mut local = *n.local_transform();
+            local.translation.y += 1.0;
+            Edit::Move {
+                node,
+                before: Placement::of(&doc.scene, node).ok()?,
+                after: Placement {
+                    parent,
+                    index: (rng.next() % (siblings as u64 + 1)) as usize,
+                    local,
+                },
+            }
+        }
+        4 if ids.len() > 3 => Edit::delete(node),
+        _ => {
+            let mut after = doc.selected.clone();
+            after.push(node);
+            Edit::Selection {
+                before: doc.selected.clone(),
+                after,
+            }
+        }
+    })
+}
+
+#[test]
+fn random_edits_undo_and_redo_exactly() {
+    let scene = load_scene(&SceneSource::Default).unwrap().scene;
+    let mut rng = Rng(0xDEC0_DE12_3456_789B);
+    for _round in 0..20 {
+        let mut doc = Document {
+            scene: scene.clone(),
+            selected: Vec::new(),
+        };
+        let mut history = History::new();
+        let mut states = vec![snapshot(&doc)];
+        for step in 0..25 {
+            // Some steps group several edits (a drag; a multi-node delete).
+            let grouped = step % 4 == 3;
+            if grouped {
+                history.begin_step("group");
+            }
+            let mut applied = false;
+            for _ in 0..if grouped { 3 } else { 1 } {
+                if let Some(edit) = random_edit(&doc, &mut rng) {
+                    history.apply(&mut doc, "edit", edit).unwrap();
+                    applied = true;
+                }
+            }
+            if grouped {
+                history.end_step();
+            }
+            // Every recorded step is one undo (even one that changed nothing visible).
+            if applied {
+                states.push(snapshot(&doc));
+            }
+        }
+        // Undo everything, checking each earlier state on the way.
+        let mut index = states.len() - 1;
+        while history.undo(&mut doc).unwrap().is_some() {
+            index -= 1;
+            assert_eq!(snapshot(&doc), states[index], "undo back to state {index}");
+        }
+        assert_eq!(index, 0);
+        // Redo everything.
+        while history.redo(&mut doc).unwrap().is_some() {
+            index += 1;
+            assert_eq!(snapshot(&doc), states[index], "redo to state {index}");
+        }
+        assert_eq!(index, states.len() - 1);
+        // Half way back, then a new edit drops the redo stack.
+        for _ in 0..(states.len() / 2) {
+            history.undo(&mut doc).unwrap();
+        }
+        let edit = random_edit(&doc, &mut rng).unwrap();
+        history.apply(&mut doc, "branch", edit).unwrap();
+        assert!(history.redo_label().is_none());
+    }
+}
+
+#[test]
+fn a_drag_is_one_step_and_failed_edits_are_not_recorded() {
+    let scene = load_scene(&SceneSource::Default).unwrap().scene;
+    let mut doc = Document {
+        scene,
+        selected: Vec::new(),
+    };
+    let node = doc
+        .scene
+        .find_by_path("assembly/base_plate/column/arm")
+        .unwrap();
+    let start = *doc.scene.node(node).unwrap().local_transform();
+    let mut history = History::new();
+    history.begin_step("move arm");
+    let mut current = start;
+    for k in 1..=30 {
+        let before = current;
+        current.translation.x = start.translation.x + k as f64 * 0.01;
+        history
+            .apply(
+                &mut doc,
+                "move",
+                Edit::Transform {
+                    node,
+                    before,
+                    after: current,
+                },
+            )
+            .unwrap();
+    }
+    history.end_step();
+    assert_eq!(history.undo_label(), Some("move arm"));
+    history.undo(&mut doc).unwrap();
+    assert_eq!(
+        *doc.scene.node(node).unwrap().local_transform(),
+        start,
+        "one undo reverts the whole drag"
+    );
+    assert_eq!(history.undo(&mut doc).unwrap(), None);
+    // Moving the column under its own arm is refused and leaves no step behind.
+    let column = doc
+        .scene
+        .find_by_path("assembly/base_plate/column")
+        .unwrap();
+    let before = Placement::of(&doc.scene, column).unwrap();
+    let after = Placement {
+        parent: Some(node),
+        ..before.clone()
+    };
+    assert!(
+        history
+            .apply(
+                &mut doc,
+                "cycle",
+                Edit::Move {
+                    node: column,
+                    before,
+                    after
+                }
+            )
+            .is_err()
+    );
+    assert_eq!(history.undo_label(), None);
+    // A deleted node's id is back after undo, with its subtree.
+    let count = doc.scene.stats().nodes;
+    history
+        .apply(&mut doc, "delete", Edit::delete(column))
+        .unwrap();
+    assert!(doc.scene.node(node).is_none());
+    history.undo(&mut doc).unwrap();
+    assert_eq!(doc.scene.stats().nodes, count);
+    assert_eq!(
+        doc.scene.path(node).unwrap(),
+        "assembly/base_plate/column/arm"
+    );
+}
