@@ -2,5 +2,6 @@
 //! document being edited and its undo history.
 
 pub mod history;
+pub mod view;
 
 pub use history::{Document, Edit, History, Placement};
