@@ -24,6 +24,12 @@ impl NodeId {
     pub fn index(self) -> u32 {
         self.0
     }
+
+    /// The id with this arena index, e.g. decoded from the select buffer. It may name
+    /// no live node; [`Scene::node`] tells.
+    pub fn from_index(index: u32) -> Self {
+        Self(index)
+    }
 }
 
 impl std::fmt::Display for NodeId {

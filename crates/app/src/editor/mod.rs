@@ -2,6 +2,7 @@
 //! document being edited and its undo history.
 
 pub mod history;
+pub mod selection;
 pub mod view;
 
 pub use history::{Document, Edit, History, Placement};
