@@ -1,1 +1,138 @@
-//! placeholder
+//! riss-render: the wgpu renderer of riss's four views, headless or on a given device.
+//!
+//! The renderer knows no scene graph. The app turns its scene into a [`DrawList`]: one
+//! [`DrawItem`] per drawn mesh instance, with a [`GpuMesh`] handle (uploaded once and
+//! shared), `world_from_local` in f64, a colour, the node's pick id, highlight flags and
+//! its world box. Each [`View`] has its own [`riss_math::Camera`], rectangle of the
+//! target, [`RenderMode`], [`Shading`] and optional section plane.
+//!
+//! What is drawn, per view:
+//! - depth-tested triangles lit by a headlight (smooth or flat), back faces visible and
+//!   tinted (mirrored items flip their winding and are handled), feature edges (boundary,
+//!   creases over 30 degrees) drawn over them as lines, the triangles pushed back by a
+//!   depth bias; wireframe (all edges) and x-ray (see-through) modes;
+//! - for orthographic views, a grid on the view plane through the origin whose spacing
+//!   follows the zoom ([`grid_spacing`]) and the world axes (X red, Y green, Z blue);
+//!   an axis triad in the lower-left corner of every view;
+//! - highlights: the selected node (tint, edges in the highlight colour), selected
+//!   triangles (a bit set indexed by the fragment's primitive index), the hovered
+//!   triangle, a cross at the last picked point;
+//! - a section: fragments on the positive side of the view's plane are discarded, the
+//!   side CPU picks ignore with the same plane.
+//!
+//! Items are culled per view against [`riss_math::Frustum`]. For every draw and view,
+//! `clip_from_local = clip_from_world * world_from_local` is composed in f64 and only then
+//! cast to f32, so nodes far from the origin do not jitter.
+//!
+//! Alongside the colour image every frame writes the select buffer: an `Rg32Uint` target
+//! of [`riss_math::PickId::to_rg32`] values (`[node + 1, triangle]`, 0 = background) and
+//! the surface's window depth. [`Frame::pick`] reads a pixel and unprojects its depth with
+//! the view's f64 inverse `clip_from_world`.
+//!
+//! Headless use (tests, the `riss render` command line):
+//!
+//! ```no_run
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! use riss_render::{DrawItem, DrawList, MeshData, PixelRect, Renderer, View};
+//! # let camera: riss_math::Camera = unimplemented!();
+//! # let (positions, triangles) = (vec![], vec![]);
+//! let mut renderer = Renderer::new_headless()?;
+//! let mesh = renderer.upload_mesh(&MeshData { positions: &positions, triangles: &triangles, normals: None })?;
+//! let list = DrawList {
+//!     items: vec![DrawItem::new(mesh, glam::DAffine3::IDENTITY, [0.8, 0.8, 0.8, 1.0], 0)],
+//!     picked_point: None,
+//! };
+//! let views = [View::new(camera, PixelRect::full(640, 480))];
+//! let frame = renderer.render_offscreen(&list, &views, 640, 480)?;
+//! frame.image.write_png(std::fs::File::create("out.png")?)?;
+//! # Ok(()) }
+//! ```
+
+mod draw;
+mod gpu;
+mod grid;
+mod image;
+mod mesh;
+mod renderer;
+pub mod shaders;
+
+pub use draw::{DrawItem, DrawList, Overlays, PixelRect, RenderMode, Shading, TriangleBits, View};
+pub use gpu::STRUCT_SIZES;
+pub use grid::{GridSpacing, MIN_LINE_PIXELS, grid_spacing};
+pub use image::{Frame, GpuPick, ImageDiff, PickImage, RenderedView, RgbaImage};
+pub use mesh::{DEFAULT_CREASE_ANGLE, GpuMesh, MeshData, MeshEdges, extract_edges, vertex_normals};
+pub use renderer::{
+    DEPTH_FORMAT, HEADLESS_COLOR_FORMAT, HeadlessOptions, ID_FORMAT, PICK_DEPTH_FORMAT,
+    RenderStats, Renderer, Target, ViewStats,
+};
+
+/// Why rendering failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// No adapter with the needed features; the message says how to get lavapipe.
+    #[error(
+        "no GPU adapter that riss-render can use ({details}). riss renders on a Vulkan, \
+         Metal or DirectX 12 GPU, or on Mesa's CPU Vulkan driver (lavapipe): on Debian or \
+         Ubuntu install the package mesa-vulkan-drivers (apt-get install mesa-vulkan-drivers)"
+    )]
+    NoAdapter {
+        /// What was found instead.
+        details: String,
+    },
+    /// The adapter refused to create a device.
+    #[error("cannot create the GPU device on {0}")]
+    RequestDevice(String),
+    /// A device given to [`Renderer::from_device`] lacks features.
+    #[error(
+        "the GPU device lacks features riss-render needs: {0} (request \
+         Renderer::REQUIRED_FEATURES when creating it)"
+    )]
+    MissingFeatures(String),
+    /// The colour format is not one riss-render draws into.
+    #[error("unsupported colour format {0:?}: use Rgba8 or Bgra8, Unorm or UnormSrgb")]
+    UnsupportedFormat(wgpu::TextureFormat),
+    /// Mesh data that cannot be uploaded.
+    #[error("invalid mesh: {0}")]
+    InvalidMesh(String),
+    /// A draw item's mesh was uploaded by another renderer (another device).
+    #[error("draw item {index}: its mesh was uploaded by another renderer")]
+    ForeignMesh {
+        /// The item's index in the draw list.
+        index: usize,
+    },
+    /// A target size of zero or beyond the device's limit.
+    #[error("invalid target size {width}x{height} (each side 1..={max})")]
+    InvalidSize {
+        /// Requested width.
+        width: u32,
+        /// Requested height.
+        height: u32,
+        /// The device's largest texture side.
+        max: u32,
+    },
+    /// A view that cannot be drawn into the target.
+    #[error("view {index}: {message}")]
+    InvalidView {
+        /// The view's index.
+        index: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A view's camera has no valid matrices.
+    #[error("view {index}: camera: {source}")]
+    Camera {
+        /// The view's index.
+        index: usize,
+        /// What riss-math refused.
+        source: riss_math::MathError,
+    },
+    /// wgpu reported an error (validation, out of memory).
+    #[error("GPU error: {0}")]
+    Gpu(String),
+    /// Copying or mapping the image back failed.
+    #[error("reading the image back failed: {0}")]
+    Readback(String),
+    /// Encoding or decoding a PNG failed.
+    #[error("PNG: {0}")]
+    Png(String),
+}
