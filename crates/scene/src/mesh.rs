@@ -132,8 +132,13 @@ impl Mesh {
             SortPrecision::U64,
             1,
         );
-        ReinsertionOptimizer::default().run(&mut bvh2, 0.25, None);
-        let bvh = bvh2_to_cwbvh(&bvh2, 3, true, false);
+        // Reinsertion batch ratio 0.05 (obvhs's medium preset): 0.25 gave no measurable
+        // gain in traversal but cost 0.85 s more per million triangles at load.
+        ReinsertionOptimizer::default().run(&mut bvh2, 0.05, None);
+        let mut bvh = bvh2_to_cwbvh(&bvh2, 3, true, false);
+        // The conversion reserves a node per primitive; keep only what is used.
+        bvh.nodes.shrink_to_fit();
+        bvh.primitive_indices.shrink_to_fit();
         (cwbvh_depth(&bvh) < MAX_TRAVERSAL_DEPTH).then_some(bvh)
     }
 

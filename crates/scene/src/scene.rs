@@ -732,7 +732,7 @@ impl Scene {
             SortPrecision::U64,
             1,
         );
-        ReinsertionOptimizer::default().run(&mut bvh2, 0.25, None);
+        ReinsertionOptimizer::default().run(&mut bvh2, 0.05, None);
         let bvh = bvh2_to_cwbvh(&bvh2, 1, true, false);
         let bvh =
             (crate::mesh::cwbvh_depth(&bvh) < crate::mesh::MAX_TRAVERSAL_DEPTH).then_some(bvh);
