@@ -1,10 +1,16 @@
-//! The command line: `riss info`, `riss pick` and `riss convert`.
+//! The command line: `riss info`, `riss pick`, `riss convert` and `riss render`.
 //!
 //! ```text
 //! riss info [SCENE] [--json]
 //! riss pick SCENE --ray=OX,OY,OZ,DX,DY,DZ [--ray=...]... [--all]
 //! riss pick SCENE --view top|front|side|persp --size WxH --pixel=X,Y [--pixel=...]... [--all]
+//! riss pick SCENE --view VIEW --size WxH --pixel=X,Y [--pixel=...]... --gpu
+//! riss render SCENE --out FILE.png [--view all|VIEW] [--size WxH] [--mode shaded|wireframe|xray]
 //! ```
+//!
+//! `riss render` and `pick --gpu` are in [`crate::render_cmd`]. With `--gpu`, pixel
+//! queries are answered from the select buffer of one render of the view (id buffer and
+//! depth) instead of the ray, in the same JSON lines.
 //!
 //! SCENE is an `.obj`, `.gltf` or `.glb` file; `-` or `default` (or, for `info`, nothing)
 //! selects the default scene compiled into the binary.
@@ -57,6 +63,8 @@ Subcommands (the editor window does not exist yet):
       one JSON line per query: the node, triangle, distance and points hit
   riss convert IN OUT [--local]
       convert between .obj, .gltf and .glb by the extensions
+  riss render SCENE --out FILE.png [--view all|top|front|side|persp] [--size WxH] [--mode shaded|wireframe|xray]
+      the starting views headless to a PNG (all: front, side / top, persp)
   riss help [SUBCOMMAND]
 SCENE is an .obj, .gltf or .glb file; '-' or 'default' is the built-in default scene.
 ";
@@ -79,6 +87,8 @@ pub enum Command {
     Pick(PickArgs),
     /// Convert between OBJ, .gltf and .glb (by the extensions).
     Convert(crate::convert_cmd::ConvertArgs),
+    /// Render the starting views headless to a PNG.
+    Render(crate::render_cmd::RenderArgs),
 }
 
 /// Arguments of `riss info`.
@@ -149,6 +159,9 @@ pub struct PickArgs {
     /// Also list every hit along each ray, sorted by distance.
     #[arg(long)]
     pub all: bool,
+    /// Answer pixel queries from the GPU select buffer (ids and depth) instead of the ray.
+    #[arg(long)]
+    pub gpu: bool,
     /// The order the queries were given in (filled by [`parse`]); when it does not
     /// match `rays` and `pixels`, the rays come first.
     #[arg(skip)]
@@ -281,6 +294,7 @@ pub fn run(cli: &Cli, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Er
         Some(Command::Info(args)) => info(args, out, err),
         Some(Command::Pick(args)) => pick(args, out, err),
         Some(Command::Convert(args)) => crate::convert_cmd::convert(args, out, err),
+        Some(Command::Render(args)) => crate::render_cmd::render(args, out, err),
     }
 }
 
@@ -704,11 +718,20 @@ pub fn pick(args: &PickArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result
     pick_loaded(&loaded.scene, args, out)
 }
 
-/// `riss pick` on a scene that is already loaded (`args.scene` is not read).
+/// `riss pick` on a scene that is already loaded (`args.scene` is not read). With
+/// `--gpu` the hits come from [`crate::render_cmd::gpu_pick_hits`].
 pub fn pick_loaded(scene: &Scene, args: &PickArgs, out: &mut dyn Write) -> Result<(), Error> {
     let queries = build_queries(args, scene)?;
+    let mut gpu_hits = if args.gpu {
+        Some(crate::render_cmd::gpu_pick_hits(scene, args)?.into_iter())
+    } else {
+        None
+    };
     for (ray, query) in queries {
-        let hit = scene.pick(&ray);
+        let hit = match &mut gpu_hits {
+            Some(hits) => hits.next().flatten(),
+            None => scene.pick(&ray),
+        };
         let hits = args.all.then(|| {
             scene
                 .pick_all(&ray, &PickOptions::default())

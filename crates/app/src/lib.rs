@@ -9,14 +9,19 @@
 //! - [`load`]: loading a scene file, or the embedded default scene, with timings.
 //! - [`cli`]: the `riss info` and `riss pick` subcommands, as functions that take parsed
 //!   arguments and write to any [`std::io::Write`].
+//! - [`draw_list`]: the scene as riss-render's draw list (meshes uploaded once), and
+//!   [`render_cmd`]: `riss render` and `riss pick --gpu` (these two need a GPU adapter or
+//!   lavapipe at run time).
 //!
 //! Errors are [`Error`]; the binary prints them and exits non-zero. Nothing here panics on
 //! bad input (a bad file, bad arguments).
 
 pub mod cli;
 pub mod convert_cmd;
+pub mod draw_list;
 pub mod editor;
 pub mod load;
+pub mod render_cmd;
 pub mod views;
 
 use std::path::PathBuf;
@@ -45,6 +50,23 @@ pub enum Error {
     /// `riss convert` options that do not fit the output format.
     #[error("{0}")]
     ConvertOption(String),
+    /// Rendering failed (no adapter: the message names the driver package to install).
+    #[error(transparent)]
+    Render(#[from] riss_render::RenderError),
+    /// `riss render` options that do not fit together.
+    #[error("{0}")]
+    RenderOption(String),
+    /// The rendered image could not be written; no partial file is left.
+    #[error("cannot write {}: {source}", path.display())]
+    WriteImage {
+        /// The output file.
+        path: PathBuf,
+        /// What failed.
+        source: std::io::Error,
+    },
+    /// A `riss pick --gpu` query that the select buffer cannot answer.
+    #[error("{0}")]
+    GpuPick(String),
     /// `riss pick` was given no `--ray` and no `--pixel`.
     #[error("pick needs at least one query: --ray=OX,OY,OZ,DX,DY,DZ or --pixel=X,Y")]
     NoQuery,

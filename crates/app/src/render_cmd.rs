@@ -1,0 +1,334 @@
+//! `riss render` (the editor's starting views, headless, to a PNG) and `riss pick --gpu`
+//! (pixel queries answered from the select buffer instead of the ray).
+//!
+//! ```text
+//! riss render SCENE --out FILE.png [--view all|top|front|side|persp|...] [--size WxH]
+//!             [--mode shaded|wireframe|xray] [--shading smooth|flat]
+//! ```
+//!
+//! `--view all` (the default) is the classic CAD 2x2 layout ([`LAYOUT_2X2`]): top left
+//! Front (Aufriss), top right Side (Kreuzriss), bottom left Top (Grundriss), bottom right
+//! Perspective. Front sits above Top and beside Side, so that Front and Top share the X
+//! axis column-wise and Front and Side share the Y axis row-wise (first-angle-style
+//! alignment as in the lecture's Haupt-Risse). Each quadrant (or the whole image for one
+//! view) gets the view's starting camera, [`crate::views::frame_all`] of the scene's
+//! visible world box for that rectangle's size. The default size is 1600x1200.
+//!
+//! The PNG is written to a temporary file in the output's folder and renamed over the
+//! output at the end, so a failure never leaves a half-written image.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use clap::{Args, ValueEnum};
+use glam::DVec2;
+use riss_math::{DAabb, Viewport, barycentric};
+use riss_render::{Frame, PixelRect, RenderMode, Renderer, RgbaImage, Shading, View};
+use riss_scene::{Hit, Scene};
+
+use crate::Error;
+use crate::cli::{PickArgs, QueryRef, SizeArg, parse_size};
+use crate::draw_list::{GpuScene, Highlights, build_draw_list, node_for_pick};
+use crate::load::{SceneSource, load_scene};
+use crate::views::{ViewKind, frame_all};
+
+/// The 2x2 layout of `--view all`: top left, top right, bottom left, bottom right.
+pub const LAYOUT_2X2: [ViewKind; 4] = [
+    ViewKind::Front,
+    ViewKind::Side,
+    ViewKind::Top,
+    ViewKind::Perspective,
+];
+
+/// Which views `riss render` draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ViewChoice {
+    /// The 2x2 layout ([`LAYOUT_2X2`]).
+    All,
+    /// One view filling the image.
+    One(ViewKind),
+}
+
+/// Parses `all` or a view name ([`ViewKind`]'s names).
+pub fn parse_view_choice(text: &str) -> Result<ViewChoice, String> {
+    if text.trim().eq_ignore_ascii_case("all") {
+        return Ok(ViewChoice::All);
+    }
+    text.parse::<ViewKind>()
+        .map(ViewChoice::One)
+        .map_err(|e| format!("{e}, or all"))
+}
+
+/// `--mode`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ModeArg {
+    /// Lit triangles with feature edges.
+    Shaded,
+    /// Every triangle edge.
+    Wireframe,
+    /// See-through triangles with their edges.
+    Xray,
+}
+
+impl From<ModeArg> for RenderMode {
+    fn from(mode: ModeArg) -> Self {
+        match mode {
+            ModeArg::Shaded => RenderMode::Shaded,
+            ModeArg::Wireframe => RenderMode::Wireframe,
+            ModeArg::Xray => RenderMode::XRay,
+        }
+    }
+}
+
+/// `--shading`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ShadingArg {
+    /// Interpolated vertex normals.
+    Smooth,
+    /// One normal per triangle.
+    Flat,
+}
+
+impl From<ShadingArg> for Shading {
+    fn from(shading: ShadingArg) -> Self {
+        match shading {
+            ShadingArg::Smooth => Shading::Smooth,
+            ShadingArg::Flat => Shading::Flat,
+        }
+    }
+}
+
+/// Arguments of `riss render`.
+#[derive(Debug, Clone, Args)]
+pub struct RenderArgs {
+    /// Scene file (.obj, .gltf, .glb); '-' or 'default' for the default scene.
+    pub scene: String,
+    /// The PNG to write.
+    #[arg(long, value_name = "FILE.png")]
+    pub out: PathBuf,
+    /// all (2x2: front, side / top, persp) or one of top, bottom, front, back, side,
+    /// left, persp.
+    #[arg(long, value_name = "VIEW", default_value = "all", value_parser = parse_view_choice)]
+    pub view: ViewChoice,
+    /// Image size in pixels.
+    #[arg(long, value_name = "WxH", default_value = "1600x1200", value_parser = parse_size)]
+    pub size: SizeArg,
+    /// How triangles are drawn.
+    #[arg(long, value_enum, default_value_t = ModeArg::Shaded)]
+    pub mode: ModeArg,
+    /// How normals are computed for lighting.
+    #[arg(long, value_enum, default_value_t = ShadingArg::Smooth)]
+    pub shading: ShadingArg,
+}
+
+/// The views of `choice` for a `width` x `height` image of a scene with this visible
+/// world box, each with its starting camera ([`frame_all`] for its own rectangle).
+pub fn layout(
+    choice: ViewChoice,
+    width: u32,
+    height: u32,
+    bounds: DAabb,
+) -> Result<Vec<(ViewKind, View)>, Error> {
+    let rects: Vec<(ViewKind, PixelRect)> = match choice {
+        ViewChoice::One(kind) => vec![(kind, PixelRect::full(width, height))],
+        ViewChoice::All => {
+            if width < 2 || height < 2 {
+                return Err(Error::RenderOption(format!(
+                    "--view all needs an image of at least 2x2 pixels, not {width}x{height}"
+                )));
+            }
+            LAYOUT_2X2
+                .into_iter()
+                .zip(PixelRect::quadrants(width, height))
+                .collect()
+        }
+    };
+    Ok(rects
+        .into_iter()
+        .map(|(kind, rect)| {
+            let camera = frame_all(kind, bounds, rect.width, rect.height);
+            (kind, View::new(camera, rect))
+        })
+        .collect())
+}
+
+/// Writes a PNG through a temporary file in the same folder, renamed over `path` when
+/// complete.
+pub fn write_png_atomically(path: &Path, image: &RgbaImage) -> Result<(), Error> {
+    let io_error = |source: std::io::Error| Error::WriteImage {
+        path: path.to_path_buf(),
+        source,
+    };
+    let folder = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let mut temporary = tempfile::Builder::new()
+        .prefix(".riss-render-")
+        .suffix(".png.tmp")
+        .tempfile_in(folder)
+        .map_err(io_error)?;
+    {
+        let mut writer = std::io::BufWriter::new(temporary.as_file_mut());
+        image
+            .write_png(&mut writer)
+            .map_err(|e| Error::WriteImage {
+                path: path.to_path_buf(),
+                source: std::io::Error::other(e.to_string()),
+            })?;
+        writer.flush().map_err(io_error)?;
+    }
+    temporary.as_file().sync_all().map_err(io_error)?;
+    temporary.persist(path).map_err(|e| io_error(e.error))?;
+    Ok(())
+}
+
+/// `riss render`: renders the scene's starting views headless and writes a PNG; prints
+/// one summary line to `out`, import warnings to `err`.
+pub fn render(args: &RenderArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Error> {
+    let started = Instant::now();
+    let loaded = load_scene(&SceneSource::from_arg(&args.scene))?;
+    for warning in &loaded.warnings {
+        writeln!(err, "warning: {warning}")?;
+    }
+    let scene = &loaded.scene;
+    let (width, height) = (args.size.width, args.size.height);
+    let mut views = layout(args.view, width, height, scene.visible_world_aabb())?;
+    for (_, view) in &mut views {
+        view.mode = args.mode.into();
+        view.shading = args.shading.into();
+    }
+    let mut renderer = Renderer::new_headless()?;
+    let gpu = GpuScene::upload(&renderer, scene)?;
+    let list = build_draw_list(scene, &gpu, &Highlights::default());
+    let views: Vec<View> = views.into_iter().map(|(_, v)| v).collect();
+    let target = renderer.create_target(width, height)?;
+    let stats = renderer.render(&target, &list, &views)?;
+    let image = renderer.read_color(&target)?;
+    write_png_atomically(&args.out, &image)?;
+    let triangles: u64 = stats.views.iter().map(|v| v.triangles).sum();
+    let adapter = renderer
+        .adapter_info()
+        .map_or_else(String::new, |a| format!(", {} ({:?})", a.name, a.backend));
+    writeln!(
+        out,
+        "wrote {} ({width}x{height}, {} view{}, {triangles} triangles drawn{adapter}, {:.0} ms)",
+        args.out.display(),
+        views.len(),
+        if views.len() == 1 { "" } else { "s" },
+        started.elapsed().as_secs_f64() * 1e3,
+    )?;
+    Ok(())
+}
+
+/// Renders the one view of a `riss pick --gpu` query: the view's starting camera for the
+/// whole `--size`, exactly as the CPU pick builds its rays.
+pub fn render_pick_view(scene: &Scene, view: ViewKind, size: SizeArg) -> Result<Frame, Error> {
+    let camera = frame_all(view, scene.visible_world_aabb(), size.width, size.height);
+    let views = [View::new(camera, PixelRect::full(size.width, size.height))];
+    let mut renderer = Renderer::new_headless()?;
+    let gpu = GpuScene::upload(&renderer, scene)?;
+    let list = build_draw_list(scene, &gpu, &Highlights::default());
+    Ok(renderer.render_offscreen(&list, &views, size.width, size.height)?)
+}
+
+/// The hit the select buffer reports at pixel (x, y): the node and triangle from the id
+/// buffer; the world point from the depth, unprojected with the view's f64 inverse
+/// clip_from_world at the pixel's centre; everything else derived from those two as the
+/// CPU pick derives it: the local point (the world point through local_from_world),
+/// barycentrics of its projection onto the triangle's plane, the triangle's geometric
+/// normals (local, and world through the inverse transpose), t along the pixel's pick ray,
+/// and front_face from the ray direction and the normal. `None` for the background.
+pub fn gpu_hit(scene: &Scene, frame: &Frame, x: u32, y: u32) -> Result<Option<Hit>, Error> {
+    let Some(pick) = frame.pick(x, y) else {
+        return Ok(None);
+    };
+    let view = &frame.views[pick.view];
+    let viewport: Viewport = view.rect.viewport();
+    let pixel = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
+    let ray = view
+        .camera
+        .pick_ray(&viewport, pixel)
+        .map_err(|source| Error::GpuPick(format!("pixel {x},{y}: pick ray: {source}")))?;
+    let stale = || {
+        Error::GpuPick(format!(
+            "pixel {x},{y}: the select buffer names {:?}, which the scene does not have",
+            pick.id
+        ))
+    };
+    let node_id = node_for_pick(scene, pick.id.node).ok_or_else(stale)?;
+    let node = scene.node(node_id).ok_or_else(stale)?;
+    let mesh = node.mesh().and_then(|m| scene.mesh(m)).ok_or_else(stale)?;
+    if pick.id.triangle as usize >= mesh.triangle_count() {
+        return Err(stale());
+    }
+    let local_from_world = node.local_from_world().ok_or_else(stale)?;
+    let point_world = pick.point_world;
+    let point_local = local_from_world.transform_point3(point_world);
+    let [a, b, c] = mesh.triangle_vertices(pick.id.triangle as usize);
+    let normal_local = (b - a).cross(c - a).normalize_or_zero();
+    let normal_world = (local_from_world.matrix3.transpose() * normal_local).normalize_or_zero();
+    let barycentric = barycentric(point_local, a, b, c).unwrap_or(glam::DVec3::NAN);
+    Ok(Some(Hit {
+        node: node_id,
+        path: scene.path(node_id).unwrap_or_default(),
+        triangle: pick.id.triangle,
+        t: (point_world - ray.origin()).dot(ray.direction()),
+        point_world,
+        point_local,
+        barycentric,
+        normal_local,
+        normal_world,
+        front_face: ray.direction().dot(normal_world) < 0.0,
+    }))
+}
+
+/// The answers of `riss pick --gpu`, one per query in order: pixel queries only, from
+/// one render of the view at `--size`. A `--ray` query or `--all` is an error (the select
+/// buffer holds the nearest surface of view pixels only).
+pub fn gpu_pick_hits(scene: &Scene, args: &PickArgs) -> Result<Vec<Option<Hit>>, Error> {
+    let queries = args.queries();
+    if queries.iter().any(|q| matches!(q, QueryRef::Ray(_))) {
+        return Err(Error::GpuPick(
+            "--ray queries cannot be answered with --gpu: the select buffer holds what the \
+             pixels of a view show (use --pixel=X,Y with --view and --size, or drop --gpu)"
+                .into(),
+        ));
+    }
+    if args.all {
+        return Err(Error::GpuPick(
+            "--all cannot be answered with --gpu: the select buffer holds only the nearest \
+             surface of each pixel (drop --gpu for every hit along the ray)"
+                .into(),
+        ));
+    }
+    if queries.is_empty() {
+        return Err(Error::NoQuery);
+    }
+    let (Some(view), Some(size)) = (args.view, args.size) else {
+        return Err(Error::GpuPick("--pixel needs --view and --size".into()));
+    };
+    let frame = render_pick_view(scene, view, size)?;
+    queries
+        .into_iter()
+        .map(|query| {
+            let n = match query {
+                QueryRef::Pixel(n) => n,
+                QueryRef::Ray(_) => return Err(Error::GpuPick("--ray with --gpu".into())),
+            };
+            let pixel = args.pixels[n];
+            let inside = (0..i64::from(size.width)).contains(&pixel.x)
+                && (0..i64::from(size.height)).contains(&pixel.y);
+            if !inside {
+                return Err(Error::PixelOutside {
+                    x: pixel.x,
+                    y: pixel.y,
+                    width: size.width,
+                    height: size.height,
+                });
+            }
+            gpu_hit(scene, &frame, pixel.x as u32, pixel.y as u32)
+        })
+        .collect()
+}
