@@ -14,10 +14,14 @@
 //! few times; the fastest run of each chunk counts, since load from other processes only
 //! ever adds time) and prints a table with time per ray and the ratios the targets are
 //! stated in. Diagnostic rows (summary only) split riss's cost: obvhs's traversal with
-//! riss's f64 watertight test, obvhs with less reinsertion, obvhs with pre-splitting.
+//! riss's f64 watertight test, obvhs with more reinsertion (riss's former setting), obvhs
+//! with pre-splitting.
 //!
 //! Run: `cargo bench -p riss-scene` (or `--bench pick`). `RISS_BENCH_ONLY=bunny,sphere` limits
-//! the meshes (names: sphere, cylinders, hierarchy, bunny).
+//! the meshes (names: sphere, cylinders, hierarchy, bunny); `RISS_BUNNY=PATH` points at the
+//! bunny elsewhere; `RISS_BENCH_DIAGONAL_EVERY=N` makes every N-th cylinder diagonal (3 by
+//! default, 0 for none); `-- 'nothing^'` (a filter no criterion benchmark matches) runs
+//! only the summary loop.
 
 mod common;
 
@@ -42,16 +46,20 @@ use riss_math::{Ray, WatertightRay, ray_triangle_chapter};
 use riss_scene::Scene;
 use std::hint::black_box;
 
+/// The reinsertion batch ratio riss's `Mesh` builds with (crates/scene/src/mesh.rs).
+const RISS_REINSERTION: f32 = 0.05;
 /// Rays per batch for the BVH methods.
 const RAYS: usize = 10_000;
 /// Rays for the every-triangle loop (the first ones of the same batch).
 const CHAPTER_RAYS: usize = 20;
+/// Rays of the every-triangle loop in its criterion benchmark.
+const CRITERION_CHAPTER_RAYS: usize = 5;
 /// Seed of the ray generator (each mesh gets its own stream from it).
 const SEED: u64 = 0x5EED_2024;
 /// Rays per interleaved chunk of the summary loop.
-const CHUNK: usize = 250;
+const CHUNK: usize = 500;
 /// Repetitions of the summary loop (the median is reported).
-const REPS: usize = 5;
+const REPS: usize = 4;
 const CHAPTER_REPS: usize = 3;
 
 /// One ray in the three forms the libraries take.
@@ -89,7 +97,7 @@ impl Rays {
 }
 
 /// obvhs's CwBvh over the mesh's triangles, built with the settings riss's `Mesh` uses
-/// (PLOC with the minimum search distance, reinsertion ratio 0.25, up to 3 triangles a
+/// (PLOC with the minimum search distance, reinsertion ratio 0.05, up to 3 triangles a
 /// leaf), so that the comparison measures traversal and triangle test, not build quality.
 struct ObvhsMesh {
     triangles: Vec<Triangle>,
@@ -98,10 +106,10 @@ struct ObvhsMesh {
 
 impl ObvhsMesh {
     fn new(mesh: &TriMesh) -> Self {
-        Self::with_params(mesh, 0.25, false)
+        Self::with_params(mesh, RISS_REINSERTION, false)
     }
 
-    /// Other build settings, for the diagnostic rows: less reinsertion, or obvhs's
+    /// Other build settings, for the diagnostic rows: more reinsertion, or obvhs's
     /// triangle pre-splitting (several boxes for one long triangle).
     fn with_params(mesh: &TriMesh, reinsertion_batch_ratio: f32, pre_split: bool) -> Self {
         let triangles: Vec<Triangle> = mesh
@@ -232,15 +240,16 @@ struct Method<'a> {
 }
 
 /// Seconds per ray of each method. The rays are cut into chunks of [`CHUNK`] rays (one
-/// ray for the slow methods); each chunk is run `reps` times by every method in turn
-/// (`chapter_reps` for the slow ones), and per method and chunk the fastest and the
-/// median run are kept and summed over the chunks. Load from other processes on the
-/// shared machine only ever adds time and comes in bursts; short interleaved runs let
-/// the fastest one dodge it, and every method sees the same rays.
-fn times_per_ray(methods: &[Method<'_>], reps: usize, chapter_reps: usize) -> Vec<Timing> {
+/// ray for the slow methods); the methods take turns on each chunk, each running it
+/// `reps` times back to back (`chapter_reps` for the slow ones; after the first run its
+/// data are in cache, as in criterion's loop), and per method and chunk the fastest and
+/// the median run are summed over the chunks. Load from other processes on the shared
+/// machine only ever adds time and comes in bursts; short runs in turn let the fastest
+/// one dodge it, and every method sees the same rays at nearly the same time.
+fn times_per_ray(methods: &[&Method<'_>], reps: usize, chapter_reps: usize) -> Vec<Timing> {
     let slow = |m: &Method<'_>| m.rays <= CHAPTER_RAYS;
-    let fast_methods: Vec<&Method<'_>> = methods.iter().filter(|m| !slow(m)).collect();
-    let slow_methods: Vec<&Method<'_>> = methods.iter().filter(|m| slow(m)).collect();
+    let fast_methods: Vec<&Method<'_>> = methods.iter().copied().filter(|m| !slow(m)).collect();
+    let slow_methods: Vec<&Method<'_>> = methods.iter().copied().filter(|m| slow(m)).collect();
     let mut fast = interleaved(&fast_methods, CHUNK, reps).into_iter();
     let mut slow_times = interleaved(&slow_methods, 1, chapter_reps).into_iter();
     methods
@@ -263,8 +272,8 @@ fn interleaved(methods: &[&Method<'_>], chunk: usize, reps: usize) -> Vec<Timing
     for start in (0..rays).step_by(chunk) {
         let range = start..(start + chunk).min(rays);
         let mut samples: Vec<Vec<f64>> = vec![Vec::with_capacity(reps); methods.len()];
-        for _ in 0..reps {
-            for (method, samples) in methods.iter().zip(&mut samples) {
+        for (method, samples) in methods.iter().zip(&mut samples) {
+            for _ in 0..reps {
                 let clock = Instant::now();
                 black_box(run_range(range.clone(), &method.pick));
                 samples.push(clock.elapsed().as_secs_f64());
@@ -285,7 +294,7 @@ fn interleaved(methods: &[&Method<'_>], chunk: usize, reps: usize) -> Vec<Timing
         .collect()
 }
 
-/// Seconds per ray: the fastest round (used for the ratios) and the median.
+/// Seconds per ray: the sum of the fastest runs (used for the ratios) and of the medians.
 #[derive(Debug, Clone, Copy)]
 struct Timing {
     min: f64,
@@ -322,32 +331,40 @@ impl MeshReport {
     }
 }
 
-/// Benchmarks the methods on one mesh: criterion group, then the summary loop.
+/// Benchmarks the methods on one mesh: a criterion group (on the first `criterion_rays`
+/// rays), then the summary loop over the methods and the diagnostic rows together.
 fn bench_mesh(
     criterion: &mut Criterion,
     name: &str,
     triangles: usize,
     methods: &[Method<'_>],
+    diagnostics: &[Method<'_>],
     notes: Vec<String>,
+    criterion_rays: usize,
 ) -> MeshReport {
     let mut group = criterion.benchmark_group(format!("pick/{name}"));
     for method in methods {
-        group.throughput(Throughput::Elements(method.rays as u64));
+        // The every-triangle loop gets only a few rays in criterion (the summary has 20).
+        let rays = if method.rays <= CHAPTER_RAYS {
+            method.rays.min(CRITERION_CHAPTER_RAYS)
+        } else {
+            method.rays.min(criterion_rays)
+        };
+        group.throughput(Throughput::Elements(rays as u64));
         if method.rays <= CHAPTER_RAYS {
             group.sampling_mode(SamplingMode::Flat);
             group.sample_size(10);
             group.warm_up_time(Duration::from_millis(100));
             group.measurement_time(Duration::from_secs(1));
         }
-        group.bench_function(method.name, |b| {
-            b.iter(|| run_batch(method.rays, &method.pick))
-        });
+        group.bench_function(method.name, |b| b.iter(|| run_batch(rays, &method.pick)));
     }
     group.finish();
-    let times = methods
+    let all: Vec<&Method<'_>> = methods.iter().chain(diagnostics).collect();
+    let times = all
         .iter()
         .map(|m| m.name)
-        .zip(times_per_ray(methods, REPS, CHAPTER_REPS))
+        .zip(times_per_ray(&all, REPS, CHAPTER_REPS))
         .collect();
     MeshReport {
         name: name.to_string(),
@@ -374,6 +391,7 @@ fn bench_single(
     mesh: &TriMesh,
     seed: u64,
     pre_split: bool,
+    criterion_rays: usize,
 ) -> MeshReport {
     let mut notes = Vec::new();
     let scene = timed("riss scene (BVH)", &mut notes, || {
@@ -406,65 +424,81 @@ fn bench_single(
         },
     ];
     check_agreement(&methods, &mut notes, (max - min).length());
-    let mut report = bench_mesh(criterion, name, mesh.triangle_count(), &methods, notes);
-    add_diagnostics(&mut report, &obvhs, &rays, mesh, pre_split);
-    report
+    let variants = build_variants(&obvhs, &rays, mesh, pre_split, &mut notes);
+    let diagnostics = diagnostic_methods(&obvhs, &variants, &rays, mesh);
+    bench_mesh(
+        criterion,
+        name,
+        mesh.triangle_count(),
+        &methods,
+        &diagnostics,
+        notes,
+        criterion_rays,
+    )
 }
 
-/// Summary-only rows: obvhs traversal with riss's f64 watertight test; obvhs on a BVH
-/// built with less reinsertion (0.02 instead of riss's 0.25; the build step that
-/// dominates riss's load time); with `pre_split`, obvhs with its triangle pre-splitting.
-/// Also the mean number of triangle tests per ray.
-fn add_diagnostics(
-    report: &mut MeshReport,
+/// BVH variants for the summary-only rows: obvhs with more reinsertion (0.25, riss's
+/// setting before commit 6b38944, which cost 0.85 s per million triangles at load) and,
+/// with `pre_split`,
+/// obvhs with its triangle pre-splitting. Notes their build time and the mean number of
+/// triangle tests per ray.
+fn build_variants(
     obvhs: &ObvhsMesh,
     rays: &Rays,
     mesh: &TriMesh,
     pre_split: bool,
-) {
-    let mut variants = vec![("obvhs-reins0.02", 0.02, false)];
+    notes: &mut Vec<String>,
+) -> Vec<(&'static str, ObvhsMesh)> {
+    let mut variants = vec![("obvhs-reins0.25", 0.25, false)];
     if pre_split {
-        variants.push(("obvhs-presplit", 0.25, true));
+        variants.push(("obvhs-presplit", RISS_REINSERTION, true));
     }
-    let mut built = Vec::new();
-    for (name, ratio, split) in variants {
-        let start = Instant::now();
-        let bvh = ObvhsMesh::with_params(mesh, ratio, split);
-        report.notes.push(format!(
-            "build {name}: {:.2} s",
-            start.elapsed().as_secs_f64()
-        ));
-        built.push((name, bvh));
-    }
+    let built: Vec<(&'static str, ObvhsMesh)> = variants
+        .into_iter()
+        .map(|(name, ratio, split)| {
+            (
+                name,
+                timed(name, notes, || ObvhsMesh::with_params(mesh, ratio, split)),
+            )
+        })
+        .collect();
     let mean_tests = |bvh: &ObvhsMesh| {
         rays.obvhs.iter().map(|r| bvh.tests(r)).sum::<usize>() as f64 / RAYS as f64
     };
-    report.notes.push(format!(
+    notes.push(format!(
         "triangle tests per ray (obvhs, riss's build settings): {:.1}",
         mean_tests(obvhs)
     ));
     for (name, bvh) in &built {
-        report.notes.push(format!(
+        notes.push(format!(
             "triangle tests per ray ({name}): {:.1}",
             mean_tests(bvh)
         ));
     }
+    built
+}
+
+/// The summary-only rows: obvhs's traversal with riss's f64 watertight test, and the
+/// variants of [`build_variants`].
+fn diagnostic_methods<'a>(
+    obvhs: &'a ObvhsMesh,
+    variants: &'a [(&'static str, ObvhsMesh)],
+    rays: &'a Rays,
+    mesh: &'a TriMesh,
+) -> Vec<Method<'a>> {
     let mut methods = vec![Method {
         name: "obvhs+f64wt",
         rays: RAYS,
-        pick: Box::new(|i| obvhs.pick_watertight(&rays.riss[i], &rays.obvhs[i], mesh)),
+        pick: Box::new(move |i| obvhs.pick_watertight(&rays.riss[i], &rays.obvhs[i], mesh)),
     }];
-    for (name, bvh) in &built {
+    for (name, bvh) in variants {
         methods.push(Method {
             name,
             rays: RAYS,
             pick: Box::new(move |i| bvh.pick(&rays.obvhs[i])),
         });
     }
-    let times = times_per_ray(&methods, REPS, CHAPTER_REPS);
-    report
-        .times
-        .extend(methods.iter().map(|m| m.name).zip(times));
+    methods
 }
 
 fn check_agreement(methods: &[Method<'_>], notes: &mut Vec<String>, size: f64) {
@@ -545,15 +579,17 @@ fn bench_hierarchy(criterion: &mut Criterion, seed: u64) -> MeshReport {
         },
     ];
     check_agreement(&methods, &mut notes, (max - min).length());
-    let mut report = bench_mesh(
+    let variants = build_variants(&obvhs, &rays, &flat, false, &mut notes);
+    let diagnostics = diagnostic_methods(&obvhs, &variants, &rays, &flat);
+    bench_mesh(
         criterion,
         "hierarchy",
         flat.triangle_count(),
         &methods,
+        &diagnostics,
         notes,
-    );
-    add_diagnostics(&mut report, &obvhs, &rays, &flat, false);
-    report
+        RAYS,
+    )
 }
 
 fn bunny_path() -> PathBuf {
@@ -583,9 +619,9 @@ fn verdict(ok: bool) -> &'static str {
 fn print_summary(reports: &[MeshReport]) {
     println!();
     println!(
-        "==== pick benchmark summary (own timing loop: {RAYS} rays in chunks of {CHUNK}, each chunk \
-         run {REPS} times by every method in turn, fastest run per chunk summed, median in \
-         brackets; chapter: first {CHAPTER_RAYS} rays, one at a time, {CHAPTER_REPS} runs) ===="
+        "==== pick benchmark summary (own timing loop: {RAYS} rays in chunks of {CHUNK}; the methods \
+         take turns, each running a chunk {REPS} times back to back; fastest run per chunk summed, \
+         median in brackets; chapter: first {CHAPTER_RAYS} rays, one at a time, {CHAPTER_REPS} runs) ===="
     );
     for r in reports {
         println!("-- {} ({} triangles)", r.name, r.triangles);
@@ -688,22 +724,36 @@ fn print_summary(reports: &[MeshReport]) {
 fn main() {
     let mut criterion = Criterion::default()
         .sample_size(10)
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(2))
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_millis(1500))
         .configure_from_args();
     let mut reports = Vec::new();
     if wanted("sphere") {
         let mesh = bumpy_sphere(1000, 651);
-        reports.push(bench_single(&mut criterion, "sphere", &mesh, SEED, false));
+        reports.push(bench_single(
+            &mut criterion,
+            "sphere",
+            &mesh,
+            SEED,
+            false,
+            RAYS,
+        ));
     }
     if wanted("cylinders") {
-        let mesh = thin_cylinders(2000, 126, 11);
+        // Every third cylinder diagonal; RISS_BENCH_DIAGONAL_EVERY=0 makes all axis-aligned.
+        let diagonal_every = std::env::var("RISS_BENCH_DIAGONAL_EVERY")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(3);
+        let mesh = thin_cylinders(2000, 126, 11, diagonal_every);
         reports.push(bench_single(
             &mut criterion,
             "cylinders",
             &mesh,
             SEED + 1,
             true,
+            // About 70 us a ray: criterion gets the first 1000 rays, not all 10k.
+            1000,
         ));
     }
     if wanted("hierarchy") {
@@ -719,6 +769,7 @@ fn main() {
                     &mesh,
                     SEED + 3,
                     false,
+                    RAYS,
                 ));
             }
             Ok(_) => println!("note: {} has no triangles; bunny skipped", path.display()),

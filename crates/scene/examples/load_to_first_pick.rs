@@ -30,6 +30,23 @@ fn resident_bytes() -> Option<usize> {
     Some(kb * 1024)
 }
 
+/// CPU time of the whole process (all threads: obvhs builds with rayon) from
+/// /proc/self/stat, and the time the main thread waited for a CPU from
+/// /proc/self/schedstat, both in nanoseconds, to tell work from waiting on the shared
+/// machine.
+fn cpu_and_wait_ns() -> Option<(u64, u64)> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the ")" closing the command name: state is field 3, utime 14, stime 15.
+    let rest = &stat[stat.rfind(')')? + 1..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: u64 = fields.get(11)?.parse::<u64>().ok()? + fields.get(12)?.parse::<u64>().ok()?;
+    // USER_HZ is 100 on Linux (the kernel ABI fixes it for /proc).
+    let cpu_ns = ticks * 10_000_000;
+    let schedstat = std::fs::read_to_string("/proc/self/schedstat").ok()?;
+    let wait_ns = schedstat.split_whitespace().nth(1)?.parse().ok()?;
+    Some((cpu_ns, wait_ns))
+}
+
 fn write_obj(path: &Path, mesh: &common::TriMesh) -> std::io::Result<u64> {
     let mut out = BufWriter::with_capacity(1 << 20, std::fs::File::create(path)?);
     writeln!(
@@ -71,37 +88,60 @@ fn bvh_phases(scene: &Scene) {
         })
         .collect();
     let t1 = Instant::now();
-    let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
-        PlocSearchDistance::Minimum,
-        &boxes,
-        (0..boxes.len() as u32).collect(),
-        SortPrecision::U64,
-        1,
-    );
+    let ploc = || {
+        PlocBuilder::with_capacity(boxes.len()).build(
+            PlocSearchDistance::Minimum,
+            &boxes,
+            (0..boxes.len() as u32).collect(),
+            SortPrecision::U64,
+            1,
+        )
+    };
+    let mut bvh2 = ploc();
     let t2 = Instant::now();
-    ReinsertionOptimizer::default().run(&mut bvh2, 0.25, None);
+    ReinsertionOptimizer::default().run(&mut bvh2, 0.05, None);
     let t3 = Instant::now();
-    let cwbvh = bvh2_to_cwbvh(&bvh2, 3, true, false);
+    let mut cwbvh = bvh2_to_cwbvh(&bvh2, 3, true, false);
+    let reserved = cwbvh.nodes.capacity();
+    cwbvh.nodes.shrink_to_fit();
+    cwbvh.primitive_indices.shrink_to_fit();
     let t4 = Instant::now();
     println!(
-        "   BVH steps redone on the same mesh: boxes {:.3} s, PLOC {:.3} s, reinsertion(0.25) {:.3} s, to CwBvh {:.3} s",
+        "   BVH steps redone on the same mesh: boxes {:.3} s, PLOC {:.3} s, reinsertion(0.05) {:.3} s, to CwBvh (trimmed) {:.3} s",
         (t1 - t0).as_secs_f64(),
         (t2 - t1).as_secs_f64(),
         (t3 - t2).as_secs_f64(),
         (t4 - t3).as_secs_f64()
     );
+    // What other reinsertion ratios cost (0.25 was riss's before commit 6b38944; the bench
+    // shows the traversal effect).
+    let lighter: Vec<String> = [0.25f32, 0.02]
+        .iter()
+        .map(|&ratio| {
+            let mut bvh2 = ploc();
+            let start = Instant::now();
+            ReinsertionOptimizer::default().run(&mut bvh2, ratio, None);
+            format!(
+                "reinsertion({ratio}) {:.3} s",
+                start.elapsed().as_secs_f64()
+            )
+        })
+        .collect();
+    println!("   instead: {}", lighter.join(", "));
     println!(
-        "   CwBvh: {} nodes used of {} reserved ({:.1} of {:.1} bytes/triangle at 80 bytes a node)",
+        "   CwBvh: {} nodes ({:.1} bytes/triangle at 80 bytes a node); obvhs's conversion \
+         reserved {} ({:.1} bytes/triangle), which riss now trims",
         cwbvh.nodes.len(),
-        cwbvh.nodes.capacity(),
         cwbvh.nodes.len() as f64 * 80.0 / mesh.triangle_count() as f64,
-        cwbvh.nodes.capacity() as f64 * 80.0 / mesh.triangle_count() as f64
+        reserved,
+        reserved as f64 * 80.0 / mesh.triangle_count() as f64
     );
 }
 
 /// One measurement in this (fresh) process: the child side of `main`.
 fn child(path: &Path, triangles: usize) -> i32 {
     let rss_before = resident_bytes();
+    let cpu_start = cpu_and_wait_ns();
     let start = Instant::now();
     let imported = match import_file(path) {
         Ok(i) => i,
@@ -111,6 +151,8 @@ fn child(path: &Path, triangles: usize) -> i32 {
         }
     };
     let parsed = Instant::now();
+    let cpu_parsed = cpu_and_wait_ns();
+    let build_start = Instant::now();
     let scene = match Scene::from_imported(imported) {
         Ok(s) => s,
         Err(e) => {
@@ -119,9 +161,12 @@ fn child(path: &Path, triangles: usize) -> i32 {
         }
     };
     let built = Instant::now();
+    let cpu_built = cpu_and_wait_ns();
+    let pick_start = Instant::now();
     let ray = Ray::new(DVec3::new(0.3, 0.2, 5.0), DVec3::new(-0.05, -0.03, -1.0)).expect("ray");
     let hit = scene.pick(&ray);
     let picked = Instant::now();
+    let cpu_picked = cpu_and_wait_ns();
     let rss_after = resident_bytes();
     let Some(hit) = hit else {
         eprintln!("   the first pick missed the sphere");
@@ -137,8 +182,8 @@ fn child(path: &Path, triangles: usize) -> i32 {
     }
     let (parse, build, pick) = (
         (parsed - start).as_secs_f64(),
-        (built - parsed).as_secs_f64(),
-        (picked - built).as_secs_f64(),
+        (built - build_start).as_secs_f64(),
+        (picked - pick_start).as_secs_f64(),
     );
     let total = parse + build + pick;
     println!(
@@ -150,6 +195,20 @@ fn child(path: &Path, triangles: usize) -> i32 {
         pick * 1e6,
         if total < 1.5 { "met" } else { "MISSED" }
     );
+    if let (Some(a), Some(b), Some(c), Some(d)) = (cpu_start, cpu_parsed, cpu_built, cpu_picked) {
+        let secs = |from: (u64, u64), to: (u64, u64)| {
+            ((to.0 - from.0) as f64 * 1e-9, (to.1 - from.1) as f64 * 1e-9)
+        };
+        let (parse_cpu, parse_wait) = secs(a, b);
+        let (build_cpu, build_wait) = secs(b, c);
+        let (pick_cpu, _) = secs(c, d);
+        println!(
+            "   CPU time, all threads (10 ms ticks): parse {parse_cpu:.2} s + BVH/scene {build_cpu:.2} s \
+             + pick = {:.2} s (main thread waited for a CPU {:.3} s: the machine is shared)",
+            parse_cpu + build_cpu + pick_cpu,
+            parse_wait + build_wait
+        );
+    }
     let heap = stats.heap_bytes as f64 / triangles as f64;
     match (rss_before, rss_after) {
         (Some(b), Some(a)) => {

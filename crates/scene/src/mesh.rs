@@ -123,6 +123,9 @@ impl Mesh {
                 )
             })
             .collect();
+        if !bvh_build_is_safe(&boxes) {
+            return None;
+        }
         // The steps of obvhs's build_cwbvh, without its debug-build validation, which
         // panics (rather than erring) on a BVH deeper than its traversal stack.
         let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
@@ -299,6 +302,41 @@ pub(crate) fn bvh_direction(direction: DVec3) -> Vec3A {
         direction.y as f32 + 0.0,
         direction.z as f32 + 0.0,
     )
+}
+
+/// Largest coordinate obvhs builds a BVH for: near 1e21 its build indexes out of bounds
+/// (found by fuzzing); no real model comes close to 1e12.
+const MAX_BVH_COORDINATE: f32 = 1e12;
+
+/// Most boxes allowed to share one centre: obvhs's builder recurses once per level, and
+/// many identical boxes make a chain as deep as their count (150 000 copies of one
+/// triangle overflowed the stack; 30 000 took 4 s).
+const MAX_SAME_CENTRE: usize = 1024;
+
+/// Whether obvhs can build a BVH over `boxes` without panicking, overflowing the stack
+/// or taking quadratic time. When not, the caller searches the primitives one by one,
+/// which is slow but correct.
+pub(crate) fn bvh_build_is_safe(boxes: &[BvhAabb]) -> bool {
+    let in_range = |v: Vec3A| v.is_finite() && v.abs().max_element() <= MAX_BVH_COORDINATE;
+    if !boxes.iter().all(|b| in_range(b.min) && in_range(b.max)) {
+        return false;
+    }
+    if boxes.len() <= MAX_SAME_CENTRE {
+        return true;
+    }
+    let mut counts: std::collections::HashMap<[u32; 3], usize> =
+        std::collections::HashMap::with_capacity(boxes.len());
+    for b in boxes {
+        let c = (b.min + b.max) * 0.5;
+        let count = counts
+            .entry([c.x.to_bits(), c.y.to_bits(), c.z.to_bits()])
+            .or_insert(0);
+        *count += 1;
+        if *count > MAX_SAME_CENTRE {
+            return false;
+        }
+    }
+    true
 }
 
 /// Depth of a CwBvh (root = 0), walked with an explicit stack.

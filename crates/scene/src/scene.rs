@@ -725,6 +725,14 @@ impl Scene {
                 BvhAabb::new(Vec3A::from(relative.min), Vec3A::from(relative.max))
             })
             .collect();
+        if !crate::mesh::bvh_build_is_safe(&boxes) {
+            self.top_level = TopLevel {
+                nodes,
+                bvh: None,
+                origin,
+            };
+            return;
+        }
         let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
             PlocSearchDistance::Minimum,
             &boxes,

@@ -393,9 +393,11 @@ fn sheared_matrix_keeps_decomposition_with_warning() {
 #[test]
 fn non_finite_transform_is_an_error() {
     let json = r#"{"asset":{"version":"2.0"},"nodes":[{"translation":[0,1e39,0]}]}"#;
-    load_err("inf.gltf", json.as_bytes(), "/nodes/0/translation");
+    // JSON numbers are parsed exactly (serde_json's float_roundtrip), so a value beyond
+    // f32 is refused while parsing, with its line and column.
+    load_err("inf.gltf", json.as_bytes(), "line 1 column");
     let json = r#"{"asset":{"version":"2.0"},"nodes":[{},{"matrix":[1,0,0,0,0,1,0,0,0,0,1,0,0,0,-1e40,1]}]}"#;
-    load_err("inf.gltf", json.as_bytes(), "/nodes/1/matrix");
+    load_err("inf.gltf", json.as_bytes(), "line 1 column 83");
 }
 
 #[test]

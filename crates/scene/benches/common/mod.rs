@@ -177,10 +177,11 @@ pub fn cylinder(segments: usize, radius: f64, length: f64) -> TriMesh {
     TriMesh { positions, indices }
 }
 
-/// The CAD case: `count` long thin cylinders (500 triangles each with 126 segments), two
-/// thirds along the axes like a truss or piping, one third at random angles, placed at
-/// random in a 40-unit cube; merged into one mesh.
-pub fn thin_cylinders(count: usize, segments: usize, seed: u64) -> TriMesh {
+/// The CAD case: `count` long thin cylinders (500 triangles each with 126 segments),
+/// placed at random in a 40-unit cube and merged into one mesh. Most lie along the axes
+/// like a truss or piping; every `diagonal_every`-th one (none for 0) points in a random
+/// direction, which makes its long sliver triangles' boxes large.
+pub fn thin_cylinders(count: usize, segments: usize, seed: u64, diagonal_every: usize) -> TriMesh {
     let mut rng = Rng::new(seed);
     let mut merged = TriMesh {
         positions: Vec::new(),
@@ -189,10 +190,11 @@ pub fn thin_cylinders(count: usize, segments: usize, seed: u64) -> TriMesh {
     for i in 0..count {
         let radius = rng.range(0.02, 0.06);
         let length = rng.range(6.0, 14.0);
-        let axis = match i % 3 {
-            0 => [DVec3::X, DVec3::Y, DVec3::Z][(rng.next_u64() % 3) as usize],
-            1 => [DVec3::X, DVec3::Y, DVec3::Z][(rng.next_u64() % 3) as usize],
-            _ => rng.direction(),
+        let diagonal = diagonal_every > 0 && i % diagonal_every == diagonal_every - 1;
+        let axis = if diagonal {
+            rng.direction()
+        } else {
+            [DVec3::X, DVec3::Y, DVec3::Z][(rng.next_u64() % 3) as usize]
         };
         let rotation = DQuat::from_rotation_arc(DVec3::Z, axis);
         let start = DVec3::new(

@@ -41,6 +41,13 @@ pub const MAX_ELEMENTS: usize = 1 << 28;
 /// The largest buffer (declared `byteLength`) riss reads: 4 GiB.
 pub const MAX_BUFFER_BYTES: u64 = 1 << 32;
 
+/// The most elements an accessor without a `bufferView` may declare (2^20). Such an
+/// accessor is all zeros except for its sparse values, so its count is backed by no data
+/// at all: without this, 300 bytes of JSON could make riss allocate 2^28 zero vertices
+/// (3 GiB) and then build a BVH over them. Real files use zero-filled accessors for morph
+/// targets, which riss does not read.
+pub const MAX_ZERO_FILLED_ELEMENTS: usize = 1 << 20;
+
 /// Relative tolerance for "this matrix is a TRS": a decomposed matrix whose recomposition
 /// differs by more than this (relative to the largest entry of its 3x3 part) has shear.
 const SHEAR_TOLERANCE: f64 = 1e-5;
@@ -729,8 +736,23 @@ impl<'a> Importer<'a> {
                 color = Some(self.base_color(material)?);
             }
 
-            // Positions: finite, and within the scene-wide vertex budget.
+            // Positions: within the scene-wide vertex budget (checked on the declared
+            // count, before anything is read; a count over the limit by itself is the
+            // accessor's error), and finite.
             let pos_ptr = format!("{prim_ptr}/attributes/POSITION");
+            let declared = self.declared_count(position_accessor);
+            if declared <= MAX_ELEMENTS as u64
+                && (self.total_vertices as u64).saturating_add(declared) > MAX_ELEMENTS as u64
+            {
+                return Err(self.ctx.error(
+                    pos_ptr,
+                    format!(
+                        "the file has more than {MAX_ELEMENTS} vertices in all (this primitive \
+                         adds {declared} to {})",
+                        self.total_vertices
+                    ),
+                ));
+            }
             let prim_positions = self.read_vec3(position_accessor, &pos_ptr)?;
             if let Some((k, v)) = prim_positions
                 .iter()
@@ -747,15 +769,28 @@ impl<'a> Importer<'a> {
             }
             let vertex_count = prim_positions.len();
             self.total_vertices = self.total_vertices.saturating_add(vertex_count);
-            if self.total_vertices > MAX_ELEMENTS {
+
+            // Indices: the triangle list they make within the scene-wide budget (checked
+            // on the declared count, before reading), each below the vertex count.
+            let idx_ptr = format!("{prim_ptr}/indices");
+            let declared = index_accessor.map_or(vertex_count as u64, |a| self.declared_count(a));
+            let declared_triangle_indices = match mode {
+                Mode::Triangles => declared / 3 * 3,
+                _ => declared.saturating_sub(2).saturating_mul(3),
+            };
+            if declared <= MAX_ELEMENTS as u64
+                && (self.total_indices as u64).saturating_add(declared_triangle_indices)
+                    > MAX_ELEMENTS as u64
+            {
                 return Err(self.ctx.error(
-                    pos_ptr,
-                    format!("the file has more than {MAX_ELEMENTS} vertices in all"),
+                    idx_ptr,
+                    format!(
+                        "the file has more than {MAX_ELEMENTS} triangle indices in all (this \
+                         primitive adds {declared_triangle_indices} to {})",
+                        self.total_indices
+                    ),
                 ));
             }
-
-            // Indices: each below this primitive's vertex count.
-            let idx_ptr = format!("{prim_ptr}/indices");
             let local: Vec<u32> = match index_accessor {
                 Some(a) => {
                     let local = self.read_indices(a, &idx_ptr)?;
@@ -813,16 +848,18 @@ impl<'a> Importer<'a> {
                 match normal_accessor {
                     None => normals = NormalsState::Missing(prim_ptr.clone()),
                     Some(a) => {
-                        let given = self.read_vec3(a, &normal_ptr)?;
-                        if given.len() != vertex_count {
+                        // The count first: a mismatch reads nothing.
+                        let declared = self.declared_count(a);
+                        if declared != vertex_count as u64 {
                             return Err(self.ctx.error(
                                 normal_ptr,
                                 format!(
-                                    "NORMAL has {} elements but POSITION has {vertex_count}",
-                                    given.len()
+                                    "NORMAL has {declared} elements but POSITION has \
+                                     {vertex_count}"
                                 ),
                             ));
                         }
+                        let given = self.read_vec3(a, &normal_ptr)?;
                         let unit: Option<Vec<Vec3>> = given
                             .iter()
                             .map(|n| {
@@ -903,6 +940,12 @@ impl<'a> Importer<'a> {
         Ok(clamped)
     }
 
+    /// The `count` an accessor declares (0 for an index out of range, which reading it
+    /// reports).
+    fn declared_count(&self, accessor: usize) -> u64 {
+        self.root.accessors.get(accessor).map_or(0, |a| a.count.0)
+    }
+
     fn read_vec3(&mut self, accessor: usize, used_at: &str) -> Result<Vec<[f32; 3]>, ImportError> {
         let f32_at = |e: &[u8], k: usize| {
             let mut word = [0u8; 4];
@@ -973,6 +1016,15 @@ impl<'a> Importer<'a> {
         // Only SCALAR and VEC3 are read, so no matrix column padding applies.
         let element = component.size() * ty.multiplicity();
         let dense_view = accessor.buffer_view.map(|v| v.value());
+        if dense_view.is_none() && count > MAX_ZERO_FILLED_ELEMENTS {
+            return Err(self.ctx.error(
+                format!("{acc_ptr}/count"),
+                format!(
+                    "count {count} exceeds the limit of {MAX_ZERO_FILLED_ELEMENTS} elements for \
+                     an accessor without a bufferView (all zeros but for its sparse values)"
+                ),
+            ));
+        }
         let dense_offset = accessor.byte_offset.map_or(0, |o| o.0);
         let sparse = accessor.sparse.as_ref().map(|s| {
             (

@@ -11,7 +11,8 @@
 //! 2. **Scan**: one linear pass over the lines, with running `v`/`vt`/`vn` counts, that
 //!    rejects everything tobj would reject (with the line, which tobj never reports) and
 //!    everything tobj would accept wrongly: face indices that are 0, out of range or
-//!    before the start (tobj panics in debug builds on the last), non-finite positions.
+//!    before the start (tobj panics in debug builds on the last), non-finite positions,
+//!    and more elements than [`MAX_ELEMENTS`] (so that nothing is allocated for them).
 //!    It also records small text edits for what tobj misreads: inline `#` comments, lone
 //!    CR line ends, 0-2 index faces and `l` lines (tobj turns them into zero-area
 //!    triangles), indented or tab-separated `o`/`g`/`usemtl`/`mtllib`, colours on only
@@ -24,7 +25,8 @@
 //!    runs under `catch_unwind` as a last line of defence, and an error tobj still
 //!    reports is mapped to a line by bisection over line prefixes.
 //! 4. **Build**: polygons are triangulated by ear clipping in the plane of their Newell
-//!    normal (tobj fans, which is wrong for concave polygons); normals are taken from the
+//!    normal (tobj fans, which is wrong for concave polygons), within a work budget that
+//!    keeps hostile polygons linear (`EAR_WORK_PER_VERTEX`); normals are taken from the
 //!    file when every vertex has a finite one and computed (area-weighted) otherwise.
 
 use std::borrow::Cow;
@@ -63,6 +65,22 @@ pub const MAX_ELEMENTS: usize = 1 << 28;
 /// Polygons with more vertices than this use a grid to find the vertices that could lie
 /// inside a candidate ear; smaller ones scan the remaining vertices.
 const EAR_GRID_MIN_VERTICES: usize = 64;
+
+/// The work ear clipping may do on an n-gon: this many ear candidates and blocking-vertex
+/// tests (and grid cells) per vertex, plus [`EAR_WORK_BASE`]. Ear clipping is quadratic in
+/// the worst case: a polygon that winds over itself many times (`f 1 2 3 1 2 3 ...`, a
+/// repeated pentagram), where every ear test meets O(n) vertices at the same few points,
+/// took 1.5 s for 30 000 corners in 60 KB, and the time grows with the square of the
+/// length. Past the budget the rest of the polygon is fan-triangulated (always n - 2
+/// triangles) with the warning degenerate polygons get, so import time stays linear in
+/// the file's size. Measured work per vertex: a 20 000-gon circle 39, a random
+/// star-shaped 20 000-gon 377, a 2 000-tooth comb 587 (all within the budget); a
+/// 10 000-vertex comb (2 088) and a 20 000-vertex spiral band (12 171) are fanned.
+const EAR_WORK_PER_VERTEX: usize = 512;
+
+/// See [`EAR_WORK_PER_VERTEX`]: about 20 ms of work that every polygon may take, so that
+/// polygons of up to a few thousand vertices always get the exact algorithm.
+const EAR_WORK_BASE: usize = 1 << 20;
 
 /// The tobj options the rest of this module relies on: one index for all attributes (so
 /// normals line up with positions) and faces with their arity (we triangulate). A
@@ -1491,6 +1509,8 @@ fn orient(a: DVec2, b: DVec2, c: DVec2) -> f64 {
 }
 
 /// Ear clipping for polygons with 5 or more vertices, with buffers kept between faces.
+/// Its work is bounded by [`EAR_WORK_PER_VERTEX`], so that hostile polygons cannot make
+/// it quadratic.
 ///
 /// The polygon is projected along the dominant axis of its Newell normal (the best-fit
 /// plane's normal), oriented so that it winds counter-clockwise. Dropping a coordinate
@@ -1542,12 +1562,23 @@ impl EarClipper {
             self.grid.build(&self.points, &self.convex);
         }
 
+        let budget = EAR_WORK_PER_VERTEX
+            .saturating_mul(n)
+            .saturating_add(EAR_WORK_BASE);
+        let mut work = 0usize;
         let mut remaining = n;
         let mut ear = 1 % n;
         let mut stop = ear;
         while remaining > 3 {
+            if work > budget {
+                // Far more work than any simple polygon needs: the polygon overlaps itself
+                // everywhere. Fan the rest so that the time stays linear.
+                self.fan_remaining(ear, face, out);
+                return Triangulated::Fan;
+            }
+            work += 1;
             let (a, c) = (self.prev[ear], self.next[ear]);
-            if self.is_ear(a, ear, c, use_grid) {
+            if self.is_ear(a, ear, c, use_grid, &mut work) {
                 out.extend_from_slice(&[face[a], face[ear], face[c]]);
                 self.next[a] = c;
                 self.prev[c] = a;
@@ -1563,12 +1594,7 @@ impl EarClipper {
             if ear == stop {
                 // A whole round without an ear: the rest is degenerate (collinear,
                 // self-intersecting). Fan it so that the triangle count stays n - 2.
-                let first = ear;
-                let mut v = self.next[first];
-                while self.next[v] != first {
-                    out.extend_from_slice(&[face[first], face[v], face[self.next[v]]]);
-                    v = self.next[v];
-                }
+                self.fan_remaining(ear, face, out);
                 return Triangulated::Fan;
             }
         }
@@ -1662,14 +1688,26 @@ impl EarClipper {
         self.convex[i] = convex;
     }
 
-    fn is_ear(&self, a: usize, b: usize, c: usize, use_grid: bool) -> bool {
+    /// Fans the polygon that is left (linked through `next`) from `first`: n - 2 triangles
+    /// in all, whatever was clipped before.
+    fn fan_remaining(&self, first: usize, face: &[u32], out: &mut Vec<u32>) {
+        let mut v = self.next[first];
+        while self.next[v] != first {
+            out.extend_from_slice(&[face[first], face[v], face[self.next[v]]]);
+            v = self.next[v];
+        }
+    }
+
+    /// Whether (a, b, c) is an ear; adds the vertices it tested to `work`.
+    fn is_ear(&self, a: usize, b: usize, c: usize, use_grid: bool, work: &mut usize) -> bool {
         let (pa, pb, pc) = (self.points[a], self.points[b], self.points[c]);
         if orient(pa, pb, pc) <= 0.0 {
             return false;
         }
         let min = pa.min(pb).min(pc);
         let max = pa.max(pb).max(pc);
-        let blocks = |p: usize| {
+        let mut blocks = |p: usize| {
+            *work += 1;
             if !self.alive[p] || self.convex[p] || p == a || p == b || p == c {
                 return false;
             }
@@ -1683,7 +1721,10 @@ impl EarClipper {
             orient(pa, pb, q) >= 0.0 && orient(pb, pc, q) >= 0.0 && orient(pc, pa, q) >= 0.0
         };
         if use_grid {
-            !self.grid.any_in(min, max, blocks)
+            let mut cells = 0;
+            let blocked = self.grid.any_in(min, max, &mut cells, blocks);
+            *work += cells;
+            !blocked
         } else {
             let mut p = self.next[c];
             while p != a {
@@ -1743,11 +1784,20 @@ impl PointGrid {
         self.cells[y * self.side + x].push(i);
     }
 
-    fn any_in(&self, min: DVec2, max: DVec2, mut test: impl FnMut(usize) -> bool) -> bool {
+    /// Whether `test` holds for a point in a cell that overlaps the box; counts the cells
+    /// looked at in `cells`.
+    fn any_in(
+        &self,
+        min: DVec2,
+        max: DVec2,
+        cells: &mut usize,
+        mut test: impl FnMut(usize) -> bool,
+    ) -> bool {
         let (x0, y0) = self.cell(min);
         let (x1, y1) = self.cell(max);
         for y in y0..=y1 {
             for x in x0..=x1 {
+                *cells += 1;
                 if self.cells[y * self.side + x].iter().any(|&i| test(i)) {
                     return true;
                 }
@@ -1859,7 +1909,7 @@ mod tests {
         assert_eq!(line, 2, "{message}");
         assert!(message.contains("`vn`"), "{message}");
         // Dropped faces (fewer than 3 vertices) make no triangles.
-        assert_eq!(scan_error("v 0 0 0\nf 1 1\nf 1\n", 0), None);
+        assert_eq!(scan_error("v 0 0 0\nf 1 1\nf 1\n", 1), None);
     }
 
     #[test]

@@ -1,0 +1,202 @@
+//! What the fuzz targets check, shared by both (see `docs/fuzzing.md`).
+//!
+//! An input passes when the importer returns either a clear error or a scene that keeps
+//! every promise [`ImportedScene`] documents, that [`Scene::from_imported`] accepts, and
+//! that survives a handful of picks. Anything else panics, and libFuzzer reports the
+//! input: libfuzzer-sys installs a panic hook that aborts, so a panic is caught even where
+//! the importer itself would turn it into an error with `catch_unwind`.
+
+use std::path::Path;
+
+use glam::DVec3;
+use riss_math::{Plane, Ray};
+use riss_scene::import::{ImportError, ImportedScene, gltf, obj};
+use riss_scene::{PickOptions, Scene};
+
+/// The file name the inputs are imported under (it must appear in every message).
+pub const OBJ_NAME: &str = "fuzz.obj";
+/// The file name glTF inputs are imported under.
+pub const GLTF_NAME: &str = "fuzz.gltf";
+
+/// Imports `data` as OBJ (no material folder, so no file is opened) and checks the result.
+pub fn check_obj(data: &[u8]) {
+    match obj::import_obj_bytes(Path::new(OBJ_NAME), data, None) {
+        Ok(imported) => check_scene(imported),
+        Err(error) => check_obj_error(&error),
+    }
+}
+
+/// Imports `data` as glTF or GLB (no base folder: external buffers are refused) and checks
+/// the result.
+pub fn check_gltf(data: &[u8]) {
+    match gltf::import_gltf_bytes(Path::new(GLTF_NAME), data, None) {
+        Ok(imported) => check_scene(imported),
+        Err(error) => check_gltf_error(&error),
+    }
+}
+
+/// An OBJ error is a parse error with a line, naming the file. The two messages of the
+/// importer's fallbacks are failures: "OBJ parser failed" is a caught panic in tobj, and
+/// "cannot parse OBJ" is an error tobj found that the importer's own scan let through
+/// (its line is only found by bisection).
+pub fn check_obj_error(error: &ImportError) {
+    let text = error.to_string();
+    let ImportError::Parse { line, message, .. } = error else {
+        panic!("OBJ import gave a non-parse error: {text}");
+    };
+    assert!(*line >= 1, "line 0 in {text}");
+    assert!(
+        text.contains(OBJ_NAME),
+        "the error does not name the file: {text}"
+    );
+    assert!(
+        !message.starts_with("OBJ parser failed"),
+        "tobj panicked: {text}"
+    );
+    assert!(
+        !message.starts_with("cannot parse OBJ"),
+        "tobj refused what the scan accepted: {text}"
+    );
+}
+
+/// A glTF error names the file and a JSON pointer or byte; "(internal)" is a caught panic.
+pub fn check_gltf_error(error: &ImportError) {
+    let text = error.to_string();
+    let ImportError::Gltf { pointer, .. } = error else {
+        panic!("glTF import gave a non-glTF error: {text}");
+    };
+    assert_ne!(pointer, "(internal)", "the importer panicked: {text}");
+    assert!(!pointer.is_empty(), "empty pointer in {text}");
+    assert!(
+        text.contains(GLTF_NAME),
+        "the error does not name the file: {text}"
+    );
+}
+
+/// Checks the documented invariants of an import, builds the scene and picks in it.
+pub fn check_scene(imported: ImportedScene) {
+    for (i, node) in imported.nodes.iter().enumerate() {
+        if let Some(p) = node.parent {
+            assert!(p < i, "node {i} has parent {p}, not an earlier node");
+        }
+        if let Some(m) = node.mesh {
+            assert!(m < imported.meshes.len(), "node {i} uses missing mesh {m}");
+        }
+        assert!(
+            node.translation.is_finite() && node.scale.is_finite() && node.rotation.is_finite(),
+            "node {i} has a non-finite transform"
+        );
+        assert!(
+            (node.rotation.length() - 1.0).abs() < 1e-3,
+            "node {i} rotation is not unit: {:?}",
+            node.rotation
+        );
+    }
+    for (m, mesh) in imported.meshes.iter().enumerate() {
+        assert!(
+            mesh.positions.iter().all(|p| p.is_finite()),
+            "mesh {m} has a non-finite position"
+        );
+        assert!(
+            mesh.indices.len() % 3 == 0,
+            "mesh {m} index count not a multiple of 3"
+        );
+        assert!(
+            mesh.indices
+                .iter()
+                .all(|&i| (i as usize) < mesh.positions.len()),
+            "mesh {m} has an index out of range"
+        );
+        if let Some(normals) = &mesh.normals {
+            assert_eq!(normals.len(), mesh.positions.len(), "mesh {m} normal count");
+            assert!(
+                normals.iter().all(|n| n.is_finite()),
+                "mesh {m} has a non-finite normal"
+            );
+        }
+        assert!(
+            mesh.color.iter().all(|c| (0.0..=1.0).contains(c)),
+            "mesh {m} colour {:?} outside [0, 1]",
+            mesh.color
+        );
+    }
+    let scene =
+        Scene::from_imported(imported).expect("the scene builder accepts every valid import");
+    pick_around(&scene);
+}
+
+/// A few picks: along the axes and a diagonal through the centre of the scene's box, at a
+/// vertex of the first meshes, with a section plane, and all hits.
+fn pick_around(scene: &Scene) {
+    let _ = scene.stats();
+    let _ = scene.depth_first();
+    let bounds = scene.visible_world_aabb();
+    let (center, reach) = if bounds.is_empty() {
+        (DVec3::ZERO, 1.0)
+    } else {
+        (bounds.center(), bounds.size().max_element() * 2.0 + 1.0)
+    };
+    let directions = [
+        DVec3::X,
+        DVec3::NEG_X,
+        DVec3::Y,
+        DVec3::NEG_Y,
+        DVec3::Z,
+        DVec3::NEG_Z,
+        DVec3::new(1.0, 1.0, 1.0),
+        DVec3::new(-0.3, 0.5, -0.8),
+    ];
+    let mut targets = vec![center];
+    for (_, node) in scene.nodes().filter(|(_, n)| n.mesh().is_some()).take(3) {
+        let Some(mesh) = node.mesh().and_then(|m| scene.mesh(m)) else {
+            continue;
+        };
+        if mesh.triangle_count() > 0 {
+            let [a, b, c] = mesh.triangle_vertices(0);
+            let centroid = (a + b + c) / 3.0;
+            targets.push(node.world_from_local().transform_point3(centroid));
+        }
+    }
+    let section = Plane::from_normal_point(DVec3::Z, center).ok();
+    for target in targets {
+        for direction in directions {
+            let direction = direction.normalize();
+            let Ok(ray) = Ray::new(target - direction * reach, direction) else {
+                continue;
+            };
+            if let Some(hit) = scene.pick(&ray) {
+                check_hit(scene, &hit);
+            }
+            let clipped = PickOptions {
+                clip_plane: section,
+                max_distance: reach * 2.0,
+            };
+            if let Some(hit) = scene.pick_with(&ray, &clipped) {
+                check_hit(scene, &hit);
+            }
+            for hit in scene.pick_all(&ray, &PickOptions::default()) {
+                check_hit(scene, &hit);
+            }
+        }
+    }
+}
+
+fn check_hit(scene: &Scene, hit: &riss_scene::Hit) {
+    let node = scene.node(hit.node).expect("a hit names a live node");
+    let mesh = node
+        .mesh()
+        .and_then(|m| scene.mesh(m))
+        .expect("a hit node has a mesh");
+    assert!(
+        (hit.triangle as usize) < mesh.triangle_count(),
+        "hit triangle {} of {}",
+        hit.triangle,
+        mesh.triangle_count()
+    );
+    assert!(hit.t.is_finite() && hit.t >= 0.0, "hit t = {}", hit.t);
+    assert!(
+        hit.point_world.is_finite(),
+        "hit point {:?}",
+        hit.point_world
+    );
+}
