@@ -87,6 +87,21 @@ fn bvh_phases(scene: &Scene) {
             Aabb::new(a.min(b).min(c).into(), a.max(b).max(c).into())
         })
         .collect();
+    let t_boxes = Instant::now();
+    // riss's `bvh_build_is_safe` (crates/scene/src/mesh.rs): coordinates in range and at
+    // most 1024 boxes sharing a centre, counted in a HashMap.
+    let mut centres: std::collections::HashMap<[u32; 3], usize> =
+        std::collections::HashMap::with_capacity(boxes.len());
+    let safe = boxes.iter().all(|b| {
+        let c = (b.min + b.max) * 0.5;
+        let count = centres
+            .entry([c.x.to_bits(), c.y.to_bits(), c.z.to_bits()])
+            .or_insert(0);
+        *count += 1;
+        *count <= 1024 && b.min.abs().max_element() <= 1e12 && b.max.abs().max_element() <= 1e12
+    });
+    drop(centres);
+    let safety = t_boxes.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let ploc = || {
         PlocBuilder::with_capacity(boxes.len()).build(
@@ -107,8 +122,10 @@ fn bvh_phases(scene: &Scene) {
     cwbvh.primitive_indices.shrink_to_fit();
     let t4 = Instant::now();
     println!(
-        "   BVH steps redone on the same mesh: boxes {:.3} s, PLOC {:.3} s, reinsertion(0.05) {:.3} s, to CwBvh (trimmed) {:.3} s",
-        (t1 - t0).as_secs_f64(),
+        "   BVH steps redone on the same mesh: boxes {:.3} s, safety check {safety:.3} s ({}), PLOC {:.3} s, \
+         reinsertion(0.05) {:.3} s, to CwBvh (trimmed) {:.3} s",
+        (t_boxes - t0).as_secs_f64(),
+        if safe { "passes" } else { "fails" },
         (t2 - t1).as_secs_f64(),
         (t3 - t2).as_secs_f64(),
         (t4 - t3).as_secs_f64()
