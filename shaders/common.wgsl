@@ -49,20 +49,18 @@ struct DrawRecord {
     normal_from_local: mat3x3<f32>,
     // Linear RGBA base colour.
     color: vec4<f32>,
-    // Node pick id + 1 (0 is the background).
-    pick: u32,
-    // Bit 0: node selected; bit 1: mirrored (det < 0, winding flipped).
-    flags: u32,
-    // First word of this item's triangle bit set in `selection`, or NONE.
-    selection_offset: u32,
-    // Hovered triangle, or NONE.
-    hovered: u32,
-    // Index into `views`.
-    view: u32,
-    // Number of words of the bit set.
-    selection_words: u32,
-    pad0: u32,
-    pad1: u32,
+    // x: node pick id + 1 (0 is the background); y: draw flags (bit 0 node selected,
+    // bit 1 mirrored: det < 0, winding flipped); z: first word of this item's triangle
+    // bit set in `selection`, or NONE; w: hovered triangle, or NONE.
+    ids: vec4<u32>,
+    // x: number of words of the bit set; y: the view's mode (0 shaded, 1 wireframe,
+    // 2 x-ray); z: shading (0 smooth, 1 flat); w: view flags (bit 0 orthographic).
+    params: vec4<u32>,
+    // The view's section plane in view space: fragments with dot(xyz, p) - w > 0 are
+    // discarded. All zero: no section.
+    clip_plane: vec4<f32>,
+    // xyz: unit direction towards the headlight in view space.
+    light: vec4<f32>,
 };
 
 const NONE: u32 = 0xffffffffu;
@@ -74,10 +72,14 @@ const MODE_XRAY: u32 = 2u;
 const VIEW_ORTHOGRAPHIC: u32 = 1u;
 const VIEW_GRID: u32 = 1u;
 
+// The draw and view records are uniform buffers bound at a dynamic offset per draw, so
+// every invocation of a draw reads the same record: cheap scalar loads on any GPU and on a
+// CPU driver (lavapipe), unlike a storage buffer indexed by the instance. Only the
+// triangle bit set is a storage buffer, indexed by the primitive index.
 @group(0) @binding(0) var<uniform> frame: FrameUniform;
-@group(0) @binding(1) var<storage, read> views: array<ViewRecord>;
-@group(0) @binding(2) var<storage, read> draws: array<DrawRecord>;
-@group(0) @binding(3) var<storage, read> selection: array<u32>;
+@group(0) @binding(1) var<storage, read> selection: array<u32>;
+@group(1) @binding(0) var<uniform> draw: DrawRecord;
+@group(1) @binding(1) var<uniform> view: ViewRecord;
 
 // Every fragment stage writes all three colour targets; each pipeline's write masks
 // decide which ones it changes.
@@ -111,8 +113,8 @@ fn color_only(c: vec4<f32>) -> Targets {
     return out;
 }
 
-// Whether a view-space point lies on the positive (removed) side of the view's section.
-fn section_removes(view: ViewRecord, view_pos: vec3<f32>) -> bool {
-    let plane = view.clip_plane;
+// Whether a view-space point lies on the positive (removed) side of a section plane
+// (view space: dot(xyz, p) - w > 0); an all-zero plane removes nothing.
+fn section_removes(plane: vec4<f32>, view_pos: vec3<f32>) -> bool {
     return dot(plane.xyz, plane.xyz) > 0.0 && dot(plane.xyz, view_pos) - plane.w > 0.0;
 }

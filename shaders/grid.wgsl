@@ -10,7 +10,6 @@
 
 struct GridVarying {
     @builtin(position) position: vec4<f32>,
-    @location(0) @interpolate(flat) view: u32,
 };
 
 const GRID_MINOR: vec3<f32> = vec3<f32>(0.11, 0.11, 0.12);
@@ -20,12 +19,11 @@ const AXIS_Y: vec3<f32> = vec3<f32>(0.15, 0.7, 0.1);
 const AXIS_Z: vec3<f32> = vec3<f32>(0.12, 0.3, 0.95);
 
 @vertex
-fn vs_grid(@builtin(vertex_index) vertex: u32, @builtin(instance_index) view_index: u32) -> GridVarying {
+fn vs_grid(@builtin(vertex_index) vertex: u32) -> GridVarying {
     // One triangle covering NDC [-1, 1]^2 (the scissor and viewport clip it).
     let ndc = vec2<f32>(f32(vertex & 1u) * 4.0 - 1.0, f32(vertex >> 1u) * 4.0 - 1.0);
     var out: GridVarying;
-    out.position = vec4<f32>(ndc, views[view_index].params.x, 1.0);
-    out.view = view_index;
+    out.position = vec4<f32>(ndc, view.params.x, 1.0);
     return out;
 }
 
@@ -46,7 +44,6 @@ fn axis_coverage(axis: vec4<f32>, coordinate: vec2<f32>, pixel: f32) -> f32 {
 
 @fragment
 fn fs_grid(in: GridVarying) -> Targets {
-    let view = views[in.view];
     // NDC of the pixel centre, from its window position (no derivatives needed).
     let ndc = vec2<f32>(
         2.0 * (in.position.x - view.rect.x) / view.rect.z - 1.0,

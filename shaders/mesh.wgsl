@@ -1,10 +1,10 @@
 // Triangles and edges of the draw items (after common.wgsl).
 //
-// One vertex stage for both: the instance index is the draw record (one record per view
-// and item; the CPU passes it as the first instance). Triangles are drawn with no culling:
-// back faces are visible and tinted. Which side is the front is decided by the rasterizer
-// (counter-clockwise on screen) and flipped for mirrored items, whose transform reverses
-// the winding.
+// One vertex stage for both. `draw` (common.wgsl) is the record of this item in this
+// view, bound at its own offset for each draw call.
+// Triangles are drawn with no culling: back faces are visible and tinted. Which side is
+// the front is decided by the rasterizer (counter-clockwise on screen) and flipped for
+// mirrored items, whose transform reverses the winding.
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -18,7 +18,6 @@ struct MeshVarying {
     // Clip z and w, interpolated perspective-correctly (both are affine in the vertex
     // position), so z / w is the exact window depth without the depth bias.
     @location(2) clip_zw: vec2<f32>,
-    @location(3) @interpolate(flat) draw: u32,
 };
 
 const HIGHLIGHT: vec3<f32> = vec3<f32>(1.0, 0.42, 0.05);
@@ -28,32 +27,31 @@ const BACK_FACE: vec3<f32> = vec3<f32>(0.75, 0.06, 0.22);
 const EDGE: vec3<f32> = vec3<f32>(0.012, 0.012, 0.015);
 
 @vertex
-fn vs_mesh(v: VertexIn, @builtin(instance_index) draw_index: u32) -> MeshVarying {
-    let d = draws[draw_index];
+fn vs_mesh(v: VertexIn) -> MeshVarying {
     let p = vec4<f32>(v.position, 1.0);
-    let clip = d.clip_from_local * p;
+    let clip = draw.clip_from_local * p;
     var out: MeshVarying;
     out.position = clip;
-    out.view_pos = (d.view_from_local * p).xyz;
-    out.view_normal = d.normal_from_local * v.normal;
+    out.view_pos = (draw.view_from_local * p).xyz;
+    out.view_normal = draw.normal_from_local * v.normal;
     out.clip_zw = clip.zw;
-    out.draw = draw_index;
     return out;
 }
 
-fn triangle_selected(d: DrawRecord, triangle: u32) -> bool {
-    if d.selection_offset == NONE {
+fn triangle_selected(triangle: u32) -> bool {
+    let offset = draw.ids.z;
+    if offset == NONE {
         return false;
     }
     let word = triangle / 32u;
-    if word >= d.selection_words {
+    if word >= draw.params.x {
         return false;
     }
-    return ((selection[d.selection_offset + word] >> (triangle % 32u)) & 1u) != 0u;
+    return ((selection[offset + word] >> (triangle % 32u)) & 1u) != 0u;
 }
 
 // The lit colour of a triangle fragment. `flat_normal` comes from screen derivatives
-// and always faces the viewer.
+// and always faces the viewer; back faces are mixed with BACK_FACE by `back_tint`.
 fn shade(
     in: MeshVarying,
     flat_normal: vec3<f32>,
@@ -61,18 +59,17 @@ fn shade(
     triangle: u32,
     back_tint: f32,
 ) -> vec3<f32> {
-    let d = draws[in.draw];
-    let view = views[d.view];
-    let front = rasterizer_front != ((d.flags & DRAW_MIRRORED) != 0u);
+    let flags = draw.ids.y;
+    let front = rasterizer_front != ((flags & DRAW_MIRRORED) != 0u);
 
-    var base = d.color.rgb;
-    if (d.flags & DRAW_SELECTED) != 0u {
+    var base = draw.color.rgb;
+    if (flags & DRAW_SELECTED) != 0u {
         base = mix(base, HIGHLIGHT, 0.3);
     }
-    if triangle_selected(d, triangle) {
+    if triangle_selected(triangle) {
         base = mix(base, SELECTED_TRIANGLE, 0.8);
     }
-    if d.hovered == triangle {
+    if draw.ids.w == triangle {
         base = mix(base, HOVERED_TRIANGLE, 0.55);
     }
     if !front {
@@ -80,7 +77,7 @@ fn shade(
     }
 
     var n = flat_normal;
-    if view.flags.y == 0u {
+    if draw.params.z == 0u {
         let smooth_normal = in.view_normal;
         let length_squared = dot(smooth_normal, smooth_normal);
         if length_squared > 1e-20 {
@@ -91,10 +88,10 @@ fn shade(
         }
     }
     var to_eye = vec3<f32>(0.0, 0.0, 1.0);
-    if (view.flags.z & VIEW_ORTHOGRAPHIC) == 0u {
+    if (draw.params.w & VIEW_ORTHOGRAPHIC) == 0u {
         to_eye = normalize(-in.view_pos);
     }
-    let l = view.light.xyz;
+    let l = draw.light.xyz;
     let diffuse = max(dot(n, l), 0.0);
     let half_vector = normalize(l + to_eye);
     let specular = pow(max(dot(n, half_vector), 0.0), 40.0);
@@ -120,13 +117,12 @@ fn fs_triangle(
     @builtin(primitive_index) triangle: u32,
 ) -> Targets {
     let flat_normal = flat_normal_of(in.view_pos);
-    let d = draws[in.draw];
-    if section_removes(views[d.view], in.view_pos) {
+    if section_removes(draw.clip_plane, in.view_pos) {
         discard;
     }
     var out: Targets;
     out.color = output_color(vec4<f32>(shade(in, flat_normal, rasterizer_front, triangle, 0.6), 1.0));
-    out.id = vec2<u32>(d.pick, triangle);
+    out.id = vec2<u32>(draw.ids.x, triangle);
     out.depth = in.clip_zw.x / in.clip_zw.y;
     return out;
 }
@@ -139,41 +135,37 @@ fn fs_triangle_xray(
     @builtin(primitive_index) triangle: u32,
 ) -> Targets {
     let flat_normal = flat_normal_of(in.view_pos);
-    let d = draws[in.draw];
-    if section_removes(views[d.view], in.view_pos) {
+    if section_removes(draw.clip_plane, in.view_pos) {
         discard;
     }
     return color_only(vec4<f32>(shade(in, flat_normal, rasterizer_front, triangle, 0.2), 0.25));
 }
 
-fn edge_color(in: MeshVarying) -> vec3<f32> {
-    let d = draws[in.draw];
-    if (d.flags & DRAW_SELECTED) != 0u {
+fn edge_color() -> vec3<f32> {
+    if (draw.ids.y & DRAW_SELECTED) != 0u {
         return HIGHLIGHT;
     }
-    if views[d.view].flags.x == MODE_SHADED {
+    if draw.params.y == MODE_SHADED {
         return EDGE;
     }
     // Wireframe and x-ray: the item's colour, lightened to read on the background.
-    return mix(d.color.rgb, vec3<f32>(1.0), 0.35);
+    return mix(draw.color.rgb, vec3<f32>(1.0), 0.35);
 }
 
 // Edges in front of (or on) the surfaces.
 @fragment
 fn fs_edge(in: MeshVarying) -> Targets {
-    let d = draws[in.draw];
-    if section_removes(views[d.view], in.view_pos) {
+    if section_removes(draw.clip_plane, in.view_pos) {
         discard;
     }
-    return color_only(vec4<f32>(edge_color(in), 1.0));
+    return color_only(vec4<f32>(edge_color(), 1.0));
 }
 
 // Edges hidden behind surfaces (wireframe and x-ray), faint.
 @fragment
 fn fs_edge_hidden(in: MeshVarying) -> Targets {
-    let d = draws[in.draw];
-    if section_removes(views[d.view], in.view_pos) {
+    if section_removes(draw.clip_plane, in.view_pos) {
         discard;
     }
-    return color_only(vec4<f32>(edge_color(in), 0.3));
+    return color_only(vec4<f32>(edge_color(), 0.3));
 }

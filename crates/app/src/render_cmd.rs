@@ -179,6 +179,17 @@ pub fn write_png_atomically(path: &Path, image: &RgbaImage) -> Result<(), Error>
             })?;
         writer.flush().map_err(io_error)?;
     }
+    // tempfile creates the file readable by its owner only; an image is for everyone (an
+    // existing output keeps its mode).
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(path).map_or(0o644, |m| m.permissions().mode() & 0o7777);
+        temporary
+            .as_file()
+            .set_permissions(std::fs::Permissions::from_mode(mode))
+            .map_err(io_error)?;
+    }
     temporary.as_file().sync_all().map_err(io_error)?;
     temporary.persist(path).map_err(|e| io_error(e.error))?;
     Ok(())

@@ -216,6 +216,12 @@ fn riss_render_writes_a_png_of_the_requested_size_and_no_temporary_file() {
     assert!(text.starts_with("wrote "), "{text}");
     let image = read_png(&out);
     assert_eq!((image.width, image.height), (320, 240));
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(&out).unwrap().permissions().mode();
+        assert_eq!(mode & 0o777, 0o644, "the image is readable by everyone");
+    }
     // The four quadrants each show part of the scene (not just background).
     let background = image.pixel(1, 1);
     for (x0, y0) in [(0, 0), (160, 0), (0, 120), (160, 120)] {

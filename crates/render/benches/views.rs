@@ -1,11 +1,12 @@
 //! Frame time of the four views (2x2, each 800x600) against one view of the same total
-//! size (1600x1200), for a 100k- and a 1M-triangle mesh, on the headless adapter
+//! size (1600x1200, each of the four views alone), for a 100k- and a 1M-triangle mesh, on the headless adapter
 //! (lavapipe on the CI machines). A frame is `Renderer::render` (culling, f64 matrices,
 //! uploads, one render pass) and waiting for the GPU; no readback.
 //!
 //! `cargo bench -p riss-render` prints criterion's statistics and then a summary: the
-//! median frame times, the ratio four views / one view (target: at most 1.5) and the
-//! triangles drawn per second.
+//! median frame times, the ratio four views / one view (target: at most 1.5; against the
+//! mean of the four views alone and against the perspective view alone) and the triangles
+//! drawn per second.
 
 use std::f32::consts::TAU;
 use std::time::{Duration, Instant};
@@ -67,29 +68,32 @@ fn camera(direction: DVec3, up: DVec3, perspective: bool, aspect: f64) -> Camera
     }
 }
 
+/// The four views' cameras: front, side, top (orthographic) and perspective.
+const SETUPS: [(&str, DVec3, DVec3, bool); 4] = [
+    ("front", DVec3::NEG_Z, DVec3::Y, false),
+    ("side", DVec3::NEG_X, DVec3::Y, false),
+    ("top", DVec3::NEG_Y, DVec3::NEG_Z, false),
+    ("persp", DVec3::new(-1.0, -0.8, -1.3), DVec3::Y, true),
+];
+
+fn view(setup: usize, rect: PixelRect) -> View {
+    let (_, direction, up, perspective) = SETUPS[setup];
+    let aspect = f64::from(rect.width) / f64::from(rect.height);
+    View::new(camera(direction, up, perspective, aspect), rect)
+}
+
+/// The 2x2 layout, each view 800x600.
 fn four_views() -> Vec<View> {
-    let setups = [
-        (DVec3::NEG_Z, DVec3::Y, false),
-        (DVec3::NEG_X, DVec3::Y, false),
-        (DVec3::NEG_Y, DVec3::NEG_Z, false),
-        (DVec3::new(-1.0, -0.8, -1.3), DVec3::Y, true),
-    ];
     PixelRect::quadrants(WIDTH, HEIGHT)
         .into_iter()
-        .zip(setups)
-        .map(|(rect, (direction, up, perspective))| {
-            let aspect = f64::from(rect.width) / f64::from(rect.height);
-            View::new(camera(direction, up, perspective, aspect), rect)
-        })
+        .enumerate()
+        .map(|(i, rect)| view(i, rect))
         .collect()
 }
 
-fn one_view() -> Vec<View> {
-    let aspect = f64::from(WIDTH) / f64::from(HEIGHT);
-    vec![View::new(
-        camera(DVec3::new(-1.0, -0.8, -1.3), DVec3::Y, true, aspect),
-        PixelRect::full(WIDTH, HEIGHT),
-    )]
+/// One of the four views alone at 1600x1200.
+fn one_view(setup: usize) -> Vec<View> {
+    vec![view(setup, PixelRect::full(WIDTH, HEIGHT))]
 }
 
 fn frame(renderer: &mut Renderer, target: &Target, list: &DrawList, views: &[View]) -> u64 {
@@ -152,18 +156,19 @@ fn main() {
             )
         })
         .collect();
-    let layouts = [("1 view", one_view()), ("4 views", four_views())];
+    let four = four_views();
+    let persp = one_view(3);
 
     let mut criterion = Criterion::default()
         .sample_size(10)
         .warm_up_time(Duration::from_secs(1))
-        .measurement_time(Duration::from_secs(4))
+        .measurement_time(Duration::from_secs(3))
         .configure_from_args();
     {
         let mut group = criterion.benchmark_group(format!("frame {WIDTH}x{HEIGHT}"));
         for (scene, list) in &lists {
-            for (layout, views) in &layouts {
-                group.bench_function(BenchmarkId::new(*layout, *scene), |b| {
+            for (layout, views) in [("1 view (persp)", &persp), ("4 views", &four)] {
+                group.bench_function(BenchmarkId::new(layout, *scene), |b| {
                     b.iter(|| frame(&mut renderer, &target, list, views))
                 });
             }
@@ -172,21 +177,34 @@ fn main() {
     }
     criterion.final_summary();
 
+    // The summary: four views against each view alone at the full size. Per-pixel work
+    // dominates on a CPU driver, so the fair single-view cost is the mean of the four
+    // views alone (each covers the mesh differently); the perspective view alone is
+    // printed too.
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    let rate = |t: u64, d: Duration| t as f64 / d.as_secs_f64() / 1e6;
     println!();
-    println!("riss-render frame times on {adapter}, {WIDTH}x{HEIGHT}, median of 9 frames:");
+    println!("riss-render frame times on {adapter}, {WIDTH}x{HEIGHT}, median of 7 frames:");
     for (scene, list) in &lists {
-        let (one, one_triangles) = median_frame(&mut renderer, &target, list, &layouts[0].1, 9);
-        let (four, four_triangles) = median_frame(&mut renderer, &target, list, &layouts[1].1, 9);
-        let ms = |d: Duration| d.as_secs_f64() * 1e3;
-        let rate = |t: u64, d: Duration| t as f64 / d.as_secs_f64() / 1e6;
+        let (four_time, four_triangles) = median_frame(&mut renderer, &target, list, &four, 7);
+        let mut singles = Vec::new();
+        for (setup, (name, ..)) in SETUPS.iter().enumerate() {
+            let (time, triangles) = median_frame(&mut renderer, &target, list, &one_view(setup), 7);
+            println!(
+                "  {scene:>4} triangles, {name:>5} alone: {:8.1} ms ({:6.1} M triangles/s)",
+                ms(time),
+                rate(triangles, time)
+            );
+            singles.push(time);
+        }
+        let mean = singles.iter().sum::<Duration>() / singles.len() as u32;
         println!(
-            "  {scene:>4} triangles: 1 view {:7.1} ms ({:6.1} M tri/s), 4 views {:7.1} ms \
-             ({:6.1} M tri/s), ratio 4/1 = {:.2} (target <= 1.5)",
-            ms(one),
-            rate(one_triangles, one),
-            ms(four),
-            rate(four_triangles, four),
-            four.as_secs_f64() / one.as_secs_f64(),
+            "  {scene:>4} triangles, 4 views:     {:8.1} ms ({:6.1} M triangles/s); \
+             4 views / mean of one view = {:.2}, / perspective alone = {:.2} (target <= 1.5)",
+            ms(four_time),
+            rate(four_triangles, four_time),
+            four_time.as_secs_f64() / mean.as_secs_f64(),
+            four_time.as_secs_f64() / singles[3].as_secs_f64(),
         );
     }
 }

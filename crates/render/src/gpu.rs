@@ -37,13 +37,12 @@ pub(crate) struct DrawRecord {
     pub view_from_local: [[f32; 4]; 4],
     pub normal_from_local: [[f32; 4]; 3],
     pub color: [f32; 4],
-    pub pick: u32,
-    pub flags: u32,
-    pub selection_offset: u32,
-    pub hovered: u32,
-    pub view: u32,
-    pub selection_words: u32,
-    pub pad: [u32; 2],
+    /// pick (node + 1), flags, selection offset, hovered triangle.
+    pub ids: [u32; 4],
+    /// selection words, view mode, shading, view flags.
+    pub params: [u32; 4],
+    pub clip_plane: [f32; 4],
+    pub light: [f32; 4],
 }
 
 /// A mesh vertex: local position and normal.
@@ -73,7 +72,11 @@ pub(crate) const VIEW_ORTHOGRAPHIC: u32 = 1;
 
 const _: () = assert!(size_of::<FrameUniform>() == 16);
 const _: () = assert!(size_of::<ViewRecord>() == 160);
-const _: () = assert!(size_of::<DrawRecord>() == 224);
+const _: () = assert!(size_of::<DrawRecord>() == 256);
+/// Records are bound at offsets that are multiples of this (and of the device's
+/// alignment).
+pub(crate) const RECORD_STRIDE: u64 = 256;
+const _: () = assert!(size_of::<ViewRecord>() as u64 <= RECORD_STRIDE);
 const _: () = assert!(size_of::<Vertex>() == 24);
 const _: () = assert!(size_of::<OverlayVertex>() == 24);
 

@@ -205,14 +205,17 @@ pub struct Renderer {
     queue: wgpu::Queue,
     color_format: wgpu::TextureFormat,
     adapter_info: Option<wgpu::AdapterInfo>,
-    layout: wgpu::BindGroupLayout,
+    frame_layout: wgpu::BindGroupLayout,
+    record_layout: wgpu::BindGroupLayout,
     pipelines: Pipelines,
     frame_uniform: wgpu::Buffer,
-    views_buffer: DynamicBuffer,
-    draws_buffer: DynamicBuffer,
+    /// Draw records, then view records, each at a multiple of `record_stride`.
+    records_buffer: DynamicBuffer,
     selection_buffer: DynamicBuffer,
     overlay_buffer: DynamicBuffer,
-    bind_group: wgpu::BindGroup,
+    frame_group: wgpu::BindGroup,
+    record_group: wgpu::BindGroup,
+    record_stride: u64,
 }
 
 impl std::fmt::Debug for Renderer {
@@ -347,36 +350,53 @@ impl Renderer {
             return Err(RenderError::MissingFeatures(format!("{missing:?}")));
         }
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("riss frame"),
             entries: &[
-                layout_entry(0, wgpu::BufferBindingType::Uniform),
-                layout_entry(1, wgpu::BufferBindingType::Storage { read_only: true }),
-                layout_entry(2, wgpu::BufferBindingType::Storage { read_only: true }),
-                layout_entry(3, wgpu::BufferBindingType::Storage { read_only: true }),
+                layout_entry(0, wgpu::BufferBindingType::Uniform, false, None),
+                layout_entry(
+                    1,
+                    wgpu::BufferBindingType::Storage { read_only: true },
+                    false,
+                    None,
+                ),
             ],
         });
-        let pipelines = create_pipelines(&device, &layout, color_format);
+        let record_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("riss records"),
+            entries: &[
+                layout_entry(
+                    0,
+                    wgpu::BufferBindingType::Uniform,
+                    true,
+                    wgpu::BufferSize::new(size_of::<DrawRecord>() as u64),
+                ),
+                layout_entry(
+                    1,
+                    wgpu::BufferBindingType::Uniform,
+                    true,
+                    wgpu::BufferSize::new(size_of::<ViewRecord>() as u64),
+                ),
+            ],
+        });
+        let alignment = u64::from(device.limits().min_uniform_buffer_offset_alignment).max(1);
+        let record_stride = gpu::RECORD_STRIDE.div_ceil(alignment) * alignment;
+        let pipelines = create_pipelines(&device, &frame_layout, &record_layout, color_format);
         let frame_uniform = create_buffer(
             &device,
             "riss frame uniform",
             size_of::<FrameUniform>() as u64,
             wgpu::BufferUsages::UNIFORM,
         );
-        let storage = wgpu::BufferUsages::STORAGE;
-        let views_buffer = DynamicBuffer::new(&device, "riss views", storage);
-        let draws_buffer = DynamicBuffer::new(&device, "riss draws", storage);
-        let selection_buffer = DynamicBuffer::new(&device, "riss selection", storage);
+        let records_buffer =
+            DynamicBuffer::new(&device, "riss records", wgpu::BufferUsages::UNIFORM);
+        let selection_buffer =
+            DynamicBuffer::new(&device, "riss selection", wgpu::BufferUsages::STORAGE);
         let overlay_buffer =
             DynamicBuffer::new(&device, "riss overlay", wgpu::BufferUsages::VERTEX);
-        let bind_group = create_bind_group(
-            &device,
-            &layout,
-            &frame_uniform,
-            &views_buffer,
-            &draws_buffer,
-            &selection_buffer,
-        );
+        let frame_group =
+            create_frame_group(&device, &frame_layout, &frame_uniform, &selection_buffer);
+        let record_group = create_record_group(&device, &record_layout, &records_buffer);
         if let Some(error) = block_on(scope.pop()) {
             return Err(RenderError::Gpu(error.to_string()));
         }
@@ -387,14 +407,16 @@ impl Renderer {
             queue,
             color_format,
             adapter_info: None,
-            layout,
+            frame_layout,
+            record_layout,
             pipelines,
             frame_uniform,
-            views_buffer,
-            draws_buffer,
+            records_buffer,
             selection_buffer,
             overlay_buffer,
-            bind_group,
+            frame_group,
+            record_group,
+            record_stride,
         })
     }
 
@@ -522,28 +544,41 @@ impl Renderer {
         };
         self.queue
             .write_buffer(&self.frame_uniform, 0, bytemuck::bytes_of(&frame));
+        // Draw records first, then view records, each `record_stride` apart.
+        let stride = self.record_stride as usize;
+        let mut records = vec![0u8; (draw_records.len() + view_records.len()) * stride];
+        for (i, record) in draw_records.iter().enumerate() {
+            let bytes = bytemuck::bytes_of(record);
+            records[i * stride..i * stride + bytes.len()].copy_from_slice(bytes);
+        }
+        let view_base = draw_records.len();
+        for (i, record) in view_records.iter().enumerate() {
+            let bytes = bytemuck::bytes_of(record);
+            let at = (view_base + i) * stride;
+            records[at..at + bytes.len()].copy_from_slice(bytes);
+        }
+        let draw_offset = |record: u32| (record as usize * stride) as u32;
+        let view_offset = |view: usize| ((view_base + view) * stride) as u32;
         let (device, queue) = (&self.device, &self.queue);
-        let mut grown = self
-            .views_buffer
-            .write(device, queue, bytemuck::cast_slice(&view_records));
-        grown |= self
-            .draws_buffer
-            .write(device, queue, bytemuck::cast_slice(&draw_records));
-        grown |= self
+        // The record window must fit even when there is no draw record at offset 0.
+        records.resize(records.len().max(2 * stride), 0);
+        if self.records_buffer.write(device, queue, &records) {
+            self.record_group =
+                create_record_group(&self.device, &self.record_layout, &self.records_buffer);
+        }
+        if self
             .selection_buffer
-            .write(device, queue, bytemuck::cast_slice(&selection_words));
-        self.overlay_buffer
-            .write(device, queue, bytemuck::cast_slice(&overlay));
-        if grown {
-            self.bind_group = create_bind_group(
+            .write(device, queue, bytemuck::cast_slice(&selection_words))
+        {
+            self.frame_group = create_frame_group(
                 &self.device,
-                &self.layout,
+                &self.frame_layout,
                 &self.frame_uniform,
-                &self.views_buffer,
-                &self.draws_buffer,
                 &self.selection_buffer,
             );
         }
+        self.overlay_buffer
+            .write(device, queue, bytemuck::cast_slice(&overlay));
 
         let mut encoder = self
             .device
@@ -605,7 +640,7 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.set_bind_group(0, &self.frame_group, &[]);
             for (view_index, view) in plan.iter().enumerate() {
                 let r = view.rect;
                 pass.set_viewport(
@@ -617,31 +652,38 @@ impl Renderer {
                     1.0,
                 );
                 pass.set_scissor_rect(r.x, r.y, r.width, r.height);
-                let view_index = view_index as u32;
                 let p = &self.pipelines;
+                let group = &self.record_group;
+                let view_at = view_offset(view_index);
+                let records = |draw: &PlannedDraw| [draw_offset(draw.record), view_at];
+                let grid = |pass: &mut wgpu::RenderPass<'_>| {
+                    if view.grid {
+                        pass.set_pipeline(&p.grid);
+                        pass.set_bind_group(1, group, &[0, view_at]);
+                        pass.draw(0..3, 0..1);
+                    }
+                };
+                let draws = &view.draws;
                 match view.mode {
                     RenderMode::Shaded => {
-                        draw_triangles(&mut pass, &p.triangles, list, &view.draws);
-                        draw_edges(&mut pass, &p.edges, list, &view.draws, false);
-                        if view.grid {
-                            pass.set_pipeline(&p.grid);
-                            pass.draw(0..3, view_index..view_index + 1);
-                        }
+                        draw_triangles(&mut pass, &p.triangles, list, draws, group, records);
+                        draw_edges(&mut pass, &p.edges, list, draws, false, group, records);
+                        grid(&mut pass);
                     }
                     RenderMode::Wireframe | RenderMode::XRay => {
                         // The grid first: the surfaces that follow are invisible (or
                         // see-through) and must not hide it.
-                        if view.grid {
-                            pass.set_pipeline(&p.grid);
-                            pass.draw(0..3, view_index..view_index + 1);
-                        }
-                        draw_triangles(&mut pass, &p.triangles_id_only, list, &view.draws);
-                        let all_edges = view.mode == RenderMode::Wireframe;
+                        grid(&mut pass);
+                        let id_only = &p.triangles_id_only;
+                        draw_triangles(&mut pass, id_only, list, draws, group, records);
+                        let all = view.mode == RenderMode::Wireframe;
                         if view.mode == RenderMode::XRay {
-                            draw_triangles(&mut pass, &p.triangles_xray, list, &view.draws);
+                            let xray = &p.triangles_xray;
+                            draw_triangles(&mut pass, xray, list, draws, group, records);
                         }
-                        draw_edges(&mut pass, &p.edges_hidden, list, &view.draws, all_edges);
-                        draw_edges(&mut pass, &p.edges, list, &view.draws, all_edges);
+                        let hidden = &p.edges_hidden;
+                        draw_edges(&mut pass, hidden, list, draws, all, group, records);
+                        draw_edges(&mut pass, &p.edges, list, draws, all, group, records);
                     }
                 }
                 if !view.overlay.is_empty() {
@@ -656,6 +698,7 @@ impl Renderer {
                         1.0,
                     );
                     pass.set_pipeline(&p.overlay);
+                    pass.set_bind_group(1, group, &[0, view_at]);
                     pass.set_vertex_buffer(0, self.overlay_buffer.buffer.slice(..));
                     pass.draw(view.overlay.clone(), 0..1);
                 }
@@ -708,8 +751,8 @@ impl Renderer {
             }
             let matrices =
                 ViewMatrices::new(view).map_err(|source| RenderError::Camera { index, source })?;
-            let view_index = view_records.len() as u32;
-            view_records.push(view_record(view, &matrices));
+            let view_record = view_record(view, &matrices);
+            view_records.push(view_record);
             let frustum =
                 Frustum::from_clip_from_world(&matrices.clip_from_world, DepthRange::ZeroToOne)
                     .ok();
@@ -755,13 +798,20 @@ impl Renderer {
                     view_from_local: gpu::mat4_cols(&view_from_local),
                     normal_from_local: gpu::mat3_cols_padded(&normal_from_local),
                     color: item.color,
-                    pick: item.pick_id.saturating_add(1),
-                    flags,
-                    selection_offset: offset,
-                    hovered: item.hovered_triangle.unwrap_or(NONE),
-                    view: view_index,
-                    selection_words: words,
-                    pad: [0; 2],
+                    ids: [
+                        item.pick_id.saturating_add(1),
+                        flags,
+                        offset,
+                        item.hovered_triangle.unwrap_or(NONE),
+                    ],
+                    params: [
+                        words,
+                        view_record.flags[0],
+                        view_record.flags[1],
+                        view_record.flags[2],
+                    ],
+                    clip_plane: view_record.clip_plane,
+                    light: view_record.light,
                 });
                 draws.push(PlannedDraw {
                     record,
@@ -1218,6 +1268,8 @@ fn draw_triangles(
     pipeline: &wgpu::RenderPipeline,
     list: &DrawList,
     draws: &[PlannedDraw],
+    group: &wgpu::BindGroup,
+    offsets: impl Fn(&PlannedDraw) -> [u32; 2],
 ) {
     pass.set_pipeline(pipeline);
     for draw in draws {
@@ -1225,9 +1277,10 @@ fn draw_triangles(
         let (Some(vertices), Some(triangles)) = (&mesh.vertices, &mesh.triangles) else {
             continue;
         };
+        pass.set_bind_group(1, group, &offsets(draw));
         pass.set_vertex_buffer(0, vertices.slice(..));
         pass.set_index_buffer(triangles.slice(..), wgpu::IndexFormat::Uint32);
-        pass.draw_indexed(0..mesh.triangle_count * 3, 0, draw.record..draw.record + 1);
+        pass.draw_indexed(0..mesh.triangle_count * 3, 0, 0..1);
     }
 }
 
@@ -1237,6 +1290,8 @@ fn draw_edges(
     list: &DrawList,
     draws: &[PlannedDraw],
     all_edges: bool,
+    group: &wgpu::BindGroup,
+    offsets: impl Fn(&PlannedDraw) -> [u32; 2],
 ) {
     pass.set_pipeline(pipeline);
     for draw in draws {
@@ -1249,31 +1304,35 @@ fn draw_edges(
         let (Some(vertices), Some(edges)) = (&mesh.vertices, edges) else {
             continue;
         };
+        pass.set_bind_group(1, group, &offsets(draw));
         pass.set_vertex_buffer(0, vertices.slice(..));
         pass.set_index_buffer(edges.slice(..), wgpu::IndexFormat::Uint32);
-        pass.draw_indexed(0..count * 2, 0, draw.record..draw.record + 1);
+        pass.draw_indexed(0..count * 2, 0, 0..1);
     }
 }
 
-fn layout_entry(binding: u32, ty: wgpu::BufferBindingType) -> wgpu::BindGroupLayoutEntry {
+fn layout_entry(
+    binding: u32,
+    ty: wgpu::BufferBindingType,
+    has_dynamic_offset: bool,
+    min_binding_size: Option<wgpu::BufferSize>,
+) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
         ty: wgpu::BindingType::Buffer {
             ty,
-            has_dynamic_offset: false,
-            min_binding_size: None,
+            has_dynamic_offset,
+            min_binding_size,
         },
         count: None,
     }
 }
 
-fn create_bind_group(
+fn create_frame_group(
     device: &wgpu::Device,
     layout: &wgpu::BindGroupLayout,
     frame: &wgpu::Buffer,
-    views: &DynamicBuffer,
-    draws: &DynamicBuffer,
     selection: &DynamicBuffer,
 ) -> wgpu::BindGroup {
     device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -1286,15 +1345,36 @@ fn create_bind_group(
             },
             wgpu::BindGroupEntry {
                 binding: 1,
-                resource: views.buffer.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 2,
-                resource: draws.buffer.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 3,
                 resource: selection.buffer.as_entire_binding(),
+            },
+        ],
+    })
+}
+
+/// The draw and view record windows into the records buffer (dynamic offsets).
+fn create_record_group(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    records: &DynamicBuffer,
+) -> wgpu::BindGroup {
+    let window = |size: usize| {
+        wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+            buffer: &records.buffer,
+            offset: 0,
+            size: wgpu::BufferSize::new(size as u64),
+        })
+    };
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("riss records"),
+        layout,
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: window(size_of::<DrawRecord>()),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: window(size_of::<ViewRecord>()),
             },
         ],
     })
@@ -1336,7 +1416,8 @@ fn targets(
 
 fn create_pipelines(
     device: &wgpu::Device,
-    layout: &wgpu::BindGroupLayout,
+    frame_layout: &wgpu::BindGroupLayout,
+    record_layout: &wgpu::BindGroupLayout,
     color_format: wgpu::TextureFormat,
 ) -> Pipelines {
     let module = |name: &str, source: String| {
@@ -1350,7 +1431,7 @@ fn create_pipelines(
     let overlay = module("riss overlay.wgsl", shaders::overlay());
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("riss"),
-        bind_group_layouts: &[Some(layout)],
+        bind_group_layouts: &[Some(frame_layout), Some(record_layout)],
         immediate_size: 0,
     });
     let vertex_layout = wgpu::VertexBufferLayout {
