@@ -102,6 +102,18 @@ fn kept_range(ray: &Ray, options: &PickOptions) -> Option<(f64, f64)> {
     (range.0 <= range.1).then_some(range)
 }
 
+/// The world ray as obvhs traverses the top level: in f32, relative to the top level's
+/// origin (so that rounding is relative to the scene, not to the world origin).
+fn top_level_ray(ray: &Ray, top_origin: DVec3) -> obvhs::ray::Ray {
+    let origin = ray.origin() - top_origin;
+    obvhs::ray::Ray::new(
+        Vec3A::new(origin.x as f32, origin.y as f32, origin.z as f32),
+        crate::mesh::bvh_direction(ray.direction()),
+        0.0,
+        f32::INFINITY,
+    )
+}
+
 impl Scene {
     /// The nearest hit of a world ray, or `None`.
     pub fn pick(&self, ray: &Ray) -> Option<Hit> {
@@ -129,14 +141,7 @@ impl Scene {
                 }
             }
             Some(bvh) => {
-                let origin = ray.origin() - top.origin;
-                let direction = ray.direction();
-                let bvh_ray = obvhs::ray::Ray::new(
-                    Vec3A::new(origin.x as f32, origin.y as f32, origin.z as f32),
-                    crate::mesh::bvh_direction(direction),
-                    0.0,
-                    f32::INFINITY,
-                );
+                let bvh_ray = top_level_ray(ray, top.origin);
                 let mut record = obvhs::ray::RayHit::none();
                 bvh.ray_traverse(bvh_ray, &mut record, |_, slot| {
                     visit_node(top.nodes[bvh.primitive_indices[slot] as usize], &mut best);
@@ -168,14 +173,7 @@ impl Scene {
         match &top.bvh {
             None => top.nodes.iter().for_each(|&id| visit_node(id)),
             Some(bvh) => {
-                let origin = ray.origin() - top.origin;
-                let direction = ray.direction();
-                let bvh_ray = obvhs::ray::Ray::new(
-                    Vec3A::new(origin.x as f32, origin.y as f32, origin.z as f32),
-                    crate::mesh::bvh_direction(direction),
-                    0.0,
-                    f32::INFINITY,
-                );
+                let bvh_ray = top_level_ray(ray, top.origin);
                 bvh.ray_traverse_anyhit(bvh_ray, |_, slot| {
                     visit_node(top.nodes[bvh.primitive_indices[slot] as usize]);
                 });
