@@ -31,20 +31,29 @@
 //!
 //! Headless use (tests, the `riss render` command line):
 //!
-//! ```no_run
+//! ```
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! use glam::{DVec3, Vec3};
+//! use riss_math::{Camera, Projection};
 //! use riss_render::{DrawItem, DrawList, MeshData, PixelRect, Renderer, View};
-//! # let camera: riss_math::Camera = unimplemented!();
-//! # let (positions, triangles) = (vec![], vec![]);
-//! let mut renderer = Renderer::new_headless()?;
-//! let mesh = renderer.upload_mesh(&MeshData { positions: &positions, triangles: &triangles, normals: None })?;
+//! let camera = Camera {
+//!     eye: DVec3::new(0.0, 0.0, 5.0),
+//!     center: DVec3::ZERO,
+//!     up: DVec3::Y,
+//!     projection: Projection::Orthographic { height: 4.0, near: 0.1, far: 10.0 },
+//! };
+//! let positions = [Vec3::ZERO, Vec3::X, Vec3::Y];
+//! let mut renderer = Renderer::new_headless_cpu()?;
+//! let mesh = renderer.upload_mesh(&MeshData { positions: &positions, triangles: &[[0, 1, 2]], normals: None })?;
 //! let list = DrawList {
 //!     items: vec![DrawItem::new(mesh, glam::DAffine3::IDENTITY, [0.8, 0.8, 0.8, 1.0], 0)],
 //!     picked_point: None,
 //! };
-//! let views = [View::new(camera, PixelRect::full(640, 480))];
-//! let frame = renderer.render_offscreen(&list, &views, 640, 480)?;
-//! frame.image.write_png(std::fs::File::create("out.png")?)?;
+//! let views = [View::new(camera, PixelRect::full(64, 48))];
+//! let frame = renderer.render_offscreen(&list, &views, 64, 48)?;
+//! // The triangle covers the pixel right of and above the centre.
+//! assert_eq!(frame.pick(36, 20).map(|p| p.id.triangle), Some(0));
+//! frame.image.write_png(std::fs::File::create(std::env::temp_dir().join("riss-doc.png"))?)?;
 //! # Ok(()) }
 //! ```
 
