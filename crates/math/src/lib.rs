@@ -44,5 +44,8 @@ pub use projection::{
 };
 pub use ray::{Line, Ray, Segment};
 pub use sphere::Sphere;
-pub use triangle::{TriangleHit, WatertightRay, barycentric, ray_triangle_chapter};
+pub use triangle::{
+    FALLBACK_NORMAL, TriangleHit, WatertightRay, area_weighted_normals, barycentric,
+    ray_triangle_chapter,
+};
 pub use viewport::{Viewport, project, unproject};

@@ -4,7 +4,7 @@
 //! A triangle's front is the side its normal (b - a) x (c - a) points to, i.e. where a, b,
 //! c appear counter-clockwise.
 
-use glam::DVec3;
+use glam::{DVec3, Vec3};
 
 use crate::{Plane, Ray};
 
@@ -166,4 +166,28 @@ impl WatertightRay {
             front_face: normal.dot(self.direction) < 0.0,
         })
     }
+}
+
+/// What [`area_weighted_normals`] gives a vertex that no triangle with area touches.
+pub const FALLBACK_NORMAL: Vec3 = Vec3::Z;
+
+/// Area-weighted vertex normals: each triangle adds its unnormalised normal
+/// (b - a) x (c - a), twice its area, to its three corners; the sums are normalised.
+/// Zero-area and non-finite triangles add nothing, and a vertex that no triangle with area
+/// touches gets [`FALLBACK_NORMAL`], so every normal is unit length and none is NaN.
+/// Summed in f64. Indices must be `< positions.len()`.
+pub fn area_weighted_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
+    let mut sums = vec![DVec3::ZERO; positions.len()];
+    for triangle in triangles {
+        let [a, b, c] = triangle.map(|i| positions[i as usize].as_dvec3());
+        let normal = (b - a).cross(c - a);
+        if normal.is_finite() {
+            for &i in triangle {
+                sums[i as usize] += normal;
+            }
+        }
+    }
+    sums.into_iter()
+        .map(|n| n.try_normalize().map_or(FALLBACK_NORMAL, |n| n.as_vec3()))
+        .collect()
 }

@@ -315,3 +315,28 @@ fn chapter_test_leaks_where_the_watertight_test_does_not() {
         "expected the non-watertight test to leak at least once"
     );
 }
+
+#[test]
+fn area_weighted_normals_weigh_by_area_and_never_nan() {
+    use glam::Vec3;
+    use riss_math::{FALLBACK_NORMAL, area_weighted_normals};
+    // Vertex 0 is shared by a big triangle facing +Z and a small one facing +X: the big
+    // one dominates. Vertex 5 belongs only to a zero-area triangle, vertex 6 to none.
+    let positions = [
+        Vec3::ZERO,
+        Vec3::new(4.0, 0.0, 0.0),
+        Vec3::new(0.0, 4.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        Vec3::new(0.0, 0.0, 1.0),
+        Vec3::new(7.0, 7.0, 7.0),
+        Vec3::ONE,
+    ];
+    let normals = area_weighted_normals(&positions, &[[0, 1, 2], [0, 3, 4], [5, 5, 5]]);
+    let expected_0 = (Vec3::new(0.0, 0.0, 16.0) + Vec3::new(1.0, 0.0, 0.0)).normalize();
+    assert!((normals[0] - expected_0).length() < 1e-6, "{}", normals[0]);
+    assert!((normals[1] - Vec3::Z).length() < 1e-6);
+    assert!((normals[3] - Vec3::X).length() < 1e-6);
+    assert_eq!(normals[5], FALLBACK_NORMAL);
+    assert_eq!(normals[6], FALLBACK_NORMAL);
+    assert!(normals.iter().all(|n| (n.length() - 1.0).abs() < 1e-6));
+}

@@ -69,7 +69,7 @@ pub use draw::{DrawItem, DrawList, Overlays, PixelRect, RenderMode, Shading, Tri
 pub use gpu::STRUCT_SIZES;
 pub use grid::{GridSpacing, MIN_LINE_PIXELS, grid_spacing};
 pub use image::{Frame, GpuPick, ImageDiff, PickImage, RenderedView, RgbaImage};
-pub use mesh::{DEFAULT_CREASE_ANGLE, GpuMesh, MeshData, MeshEdges, extract_edges, vertex_normals};
+pub use mesh::{DEFAULT_CREASE_ANGLE, GpuMesh, MeshData, MeshEdges, extract_edges};
 pub use renderer::{
     DEPTH_FORMAT, HEADLESS_COLOR_FORMAT, HeadlessOptions, ID_FORMAT, PICK_DEPTH_FORMAT,
     RenderStats, Renderer, Target, ViewStats,

@@ -118,24 +118,6 @@ pub fn extract_edges(positions: &[Vec3], triangles: &[[u32; 3]], crease_angle: f
     edges
 }
 
-/// Area-weighted vertex normals (f64 sums), +Z where no triangle with area touches a
-/// vertex, so every normal is unit length.
-pub fn vertex_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
-    let mut sums = vec![DVec3::ZERO; positions.len()];
-    for t in triangles {
-        let [a, b, c] = t.map(|i| positions[i as usize].as_dvec3());
-        let n = (b - a).cross(c - a);
-        if n.is_finite() {
-            for &i in t {
-                sums[i as usize] += n;
-            }
-        }
-    }
-    sums.into_iter()
-        .map(|n| n.try_normalize().unwrap_or(DVec3::Z).as_vec3())
-        .collect()
-}
-
 static NEXT_MESH_ID: AtomicU64 = AtomicU64::new(1);
 
 /// The GPU buffers of one mesh.
@@ -244,7 +226,7 @@ pub(crate) fn upload(
             n.len()
         )));
     }
-    let computed = vertex_normals(data.positions, data.triangles);
+    let computed = riss_math::area_weighted_normals(data.positions, data.triangles);
     let vertices: Vec<Vertex> = data
         .positions
         .iter()
@@ -392,7 +374,7 @@ mod tests {
         let (positions, triangles) = split_cube();
         let mut positions = positions;
         positions.push(Vec3::splat(9.0));
-        let normals = vertex_normals(&positions, &triangles);
+        let normals = riss_math::area_weighted_normals(&positions, &triangles);
         assert!(normals.iter().all(|n| (n.length() - 1.0).abs() < 1e-6));
         assert_eq!(*normals.last().unwrap(), Vec3::Z);
     }

@@ -369,21 +369,8 @@ pub(crate) fn cwbvh_depth(bvh: &CwBvh) -> u32 {
     max_depth
 }
 
-/// Area-weighted vertex normals: each triangle adds its unnormalised normal (twice its
-/// area) to its corners; zero-area triangles add nothing. A vertex no triangle with area
-/// touches gets +Z, so that the result is always unit length and never NaN.
+/// Area-weighted vertex normals of a flat index list (three per triangle); see
+/// [`riss_math::area_weighted_normals`].
 pub fn compute_vertex_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
-    let mut sums = vec![DVec3::ZERO; positions.len()];
-    for t in indices.chunks_exact(3) {
-        let [a, b, c] = [t[0], t[1], t[2]].map(|i| positions[i as usize].as_dvec3());
-        let n = (b - a).cross(c - a);
-        if n.is_finite() {
-            for &i in t {
-                sums[i as usize] += n;
-            }
-        }
-    }
-    sums.into_iter()
-        .map(|n| n.try_normalize().unwrap_or(DVec3::Z).as_vec3())
-        .collect()
+    riss_math::area_weighted_normals(positions, indices.as_chunks::<3>().0)
 }

@@ -894,7 +894,7 @@ impl<'a> Importer<'a> {
                         "primitive has no normals, so normals were computed for the whole mesh",
                     );
                 }
-                compute_normals(&positions, &indices)
+                crate::compute_vertex_normals(&positions, &indices)
             }
             NormalsState::Bad(pointer) => {
                 self.ctx.warn(
@@ -902,7 +902,7 @@ impl<'a> Importer<'a> {
                     "non-finite or zero-length normals; normals were computed for the whole \
                      mesh",
                 );
-                compute_normals(&positions, &indices)
+                crate::compute_vertex_normals(&positions, &indices)
             }
         };
 
@@ -1334,34 +1334,6 @@ fn append_triangles(mode: Mode, local: &[u32], base: u32, out: &mut Vec<u32>) {
         }
         _ => {}
     }
-}
-
-/// Area-weighted vertex normals: each triangle adds its unnormalized face normal (whose
-/// length is twice its area) to its three vertices; zero-area triangles add nothing.
-///
-/// Sums are in f64, where products of f32 coordinates cannot overflow. A vertex with no
-/// usable triangle (or whose triangles cancel) gets +Y, so the result is unit length and
-/// never NaN.
-fn compute_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
-    let mut sums = vec![DVec3::ZERO; positions.len()];
-    for tri in indices.chunks_exact(3) {
-        let [a, b, c] = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
-        let (Some(pa), Some(pb), Some(pc)) = (positions.get(a), positions.get(b), positions.get(c))
-        else {
-            continue;
-        };
-        let (pa, pb, pc) = (pa.as_dvec3(), pb.as_dvec3(), pc.as_dvec3());
-        let face = (pb - pa).cross(pc - pa);
-        if face == DVec3::ZERO || !face.is_finite() {
-            continue;
-        }
-        for v in [a, b, c] {
-            sums[v] += face;
-        }
-    }
-    sums.into_iter()
-        .map(|n| n.try_normalize().map_or(Vec3::Y, |n| n.as_vec3()))
-        .collect()
 }
 
 /// A node's local transform, converted exactly from f32 for TRS, decomposed for matrices.

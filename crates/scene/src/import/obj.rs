@@ -45,7 +45,7 @@ pub const DEFAULT_COLOR: [f32; 4] = [0.8, 0.8, 0.8, 1.0];
 
 /// Normal given to a vertex that no triangle with a non-zero area uses (so there is no
 /// direction to give it); a defined value instead of NaN.
-pub const FALLBACK_NORMAL: Vec3 = Vec3::Z;
+pub const FALLBACK_NORMAL: Vec3 = riss_math::FALLBACK_NORMAL;
 
 /// At most this many warnings are kept one by one; the rest are counted in one summary
 /// warning, so that a file with a million `l` lines does not make a million messages.
@@ -1328,7 +1328,7 @@ fn build_mesh(
                          computed normals used for them"
                     )
                 });
-                let computed = area_weighted_normals(&positions, &indices);
+                let computed = crate::compute_vertex_normals(&positions, &indices);
                 for (normal, computed) in normals.iter_mut().zip(computed) {
                     if *normal == Vec3::ZERO {
                         *normal = computed;
@@ -1353,7 +1353,7 @@ fn build_mesh(
                 }),
                 FileNormals::Usable(..) | FileNormals::Absent => {}
             }
-            area_weighted_normals(&positions, &indices)
+            crate::compute_vertex_normals(&positions, &indices)
         }
     };
     let color = mesh_color(mesh.material_id, materials, warnings);
@@ -1403,26 +1403,6 @@ fn file_normals(flat: &[f32], vertex_count: usize) -> FileNormals {
         }
     }
     FileNormals::Usable(normals, zero)
-}
-
-/// Area-weighted vertex normals: each triangle adds its unnormalised normal (length =
-/// twice its area) to its vertices, so zero-area triangles add nothing. In f64, because
-/// finite f32 positions far apart can overflow an f32 cross product.
-fn area_weighted_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
-    let mut sums = vec![DVec3::ZERO; positions.len()];
-    for tri in indices.chunks_exact(3) {
-        let [a, b, c] = [tri[0], tri[1], tri[2]].map(|i| positions[i as usize].as_dvec3());
-        let normal = (b - a).cross(c - a);
-        if !normal.is_finite() {
-            continue;
-        }
-        for &i in tri {
-            sums[i as usize] += normal;
-        }
-    }
-    sums.into_iter()
-        .map(|sum| sum.try_normalize().map_or(FALLBACK_NORMAL, |n| n.as_vec3()))
-        .collect()
 }
 
 /// The material's diffuse colour `Kd`, clamped to [0, 1], or [`DEFAULT_COLOR`].
