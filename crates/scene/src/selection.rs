@@ -365,18 +365,18 @@ pub fn triangle_overlaps_rect(triangle: [DVec2; 3], rect_min: DVec2, rect_max: D
         if axis == DVec2::ZERO {
             continue;
         }
-        let project = |p: DVec2| axis.dot(p);
-        let tri: Vec<f64> = triangle.iter().map(|&p| project(p)).collect();
-        let (t_lo, t_hi) = tri
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-                (lo.min(v), hi.max(v))
-            });
-        let (r_lo, r_hi) = corners
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &p| {
-                (lo.min(project(p)), hi.max(project(p)))
-            });
+        // The interval a set of points covers along the axis (no allocation: this runs
+        // for every triangle of a box selection).
+        let span = |points: &[DVec2]| {
+            points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &p| {
+                    let v = axis.dot(p);
+                    (lo.min(v), hi.max(v))
+                })
+        };
+        let (t_lo, t_hi) = span(&triangle);
+        let (r_lo, r_hi) = span(&corners);
         if t_hi < r_lo || r_hi < t_lo {
             return false;
         }
