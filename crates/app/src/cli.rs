@@ -41,6 +41,7 @@
 use std::ffi::OsString;
 use std::fmt::Write as _;
 use std::io::Write;
+use std::path::PathBuf;
 use std::time::Duration;
 
 use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
@@ -55,7 +56,7 @@ use crate::views::{ViewKind, frame_all};
 
 /// The subcommands, listed when `riss` runs without one.
 pub const SUBCOMMAND_HINT: &str = "\
-Subcommands (the editor window does not exist yet):
+Subcommands (`riss [FILE]` without one opens the editor window):
   riss info [SCENE] [--json]
       the hierarchy: triangle counts, local and world boxes, load timings
   riss pick SCENE --ray=OX,OY,OZ,DX,DY,DZ [--ray=...]... [--all]
@@ -71,11 +72,15 @@ SCENE is an .obj, .gltf or .glb file; '-' or 'default' is the built-in default s
 
 /// riss: a CAD-style mesh editor (command line).
 #[derive(Debug, Parser)]
-#[command(name = "riss", version, about, long_about = None)]
+#[command(name = "riss", version, about, long_about = None, args_conflicts_with_subcommands = true)]
 pub struct Cli {
-    /// What to do; without one, riss prints the default scene's hierarchy.
+    /// What to do; without one, the `riss` binary opens the editor window (on FILE, or
+    /// the default scene), and [`run`] prints the default scene's hierarchy.
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// The scene the editor opens (.obj, .gltf, .glb).
+    #[arg(value_name = "FILE")]
+    pub file: Option<PathBuf>,
 }
 
 /// The subcommands.

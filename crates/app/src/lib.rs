@@ -22,6 +22,7 @@ pub mod draw_list;
 pub mod editor;
 pub mod load;
 pub mod render_cmd;
+pub mod ui;
 pub mod views;
 
 use std::path::PathBuf;

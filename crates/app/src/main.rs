@@ -1,6 +1,5 @@
-//! The `riss` binary: parses the command line and runs it (see [`riss::cli`]). The
-//! editor window does not exist yet; without a subcommand riss prints the default scene's
-//! hierarchy and the list of subcommands.
+//! The `riss` binary: without a subcommand it opens the editor window (on the file given,
+//! or the embedded default scene); with one it runs the command line (see [`riss::cli`]).
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -12,6 +11,9 @@ fn main() -> ExitCode {
         // exit 2.
         Err(e) => e.exit(),
     };
+    if cli.command.is_none() {
+        return editor(cli.file);
+    }
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     let mut err = std::io::stderr();
@@ -25,6 +27,33 @@ fn main() -> ExitCode {
         Err(e) => {
             let e = anyhow::Error::new(e);
             eprintln!("riss: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Opens the editor window; without a display says so and points at the command line.
+fn editor(file: Option<std::path::PathBuf>) -> ExitCode {
+    if cfg!(target_os = "linux")
+        && std::env::var_os("DISPLAY").is_none_or(|d| d.is_empty())
+        && std::env::var_os("WAYLAND_DISPLAY").is_none_or(|d| d.is_empty())
+    {
+        eprintln!(
+            "riss: error: cannot open the editor window: no display (DISPLAY and \
+             WAYLAND_DISPLAY are unset). The command line works without one: riss info, \
+             riss pick, riss render, riss convert (riss --help)."
+        );
+        return ExitCode::FAILURE;
+    }
+    let startup = match file {
+        Some(path) => riss::ui::Startup::File(path),
+        None => riss::ui::Startup::DefaultScene,
+    };
+    match riss::ui::run(startup) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let e = anyhow::Error::new(e).context("cannot open the editor window");
+            eprintln!("riss: error: {e:#}");
             ExitCode::FAILURE
         }
     }

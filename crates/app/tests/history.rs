@@ -116,10 +116,7 @@ fn random_edits_undo_and_redo_exactly() {
     let scene = load_scene(&SceneSource::Default).unwrap().scene;
     let mut rng = Rng(0xDEC0_DE12_3456_789B);
     for _round in 0..20 {
-        let mut doc = Document {
-            scene: scene.clone(),
-            selected: Vec::new(),
-        };
+        let mut doc = Document::new(scene.clone());
         let mut history = History::new();
         let mut states = vec![snapshot(&doc)];
         for step in 0..25 {
@@ -169,10 +166,7 @@ fn random_edits_undo_and_redo_exactly() {
 #[test]
 fn a_drag_is_one_step_and_failed_edits_are_not_recorded() {
     let scene = load_scene(&SceneSource::Default).unwrap().scene;
-    let mut doc = Document {
-        scene,
-        selected: Vec::new(),
-    };
+    let mut doc = Document::new(scene);
     let node = doc
         .scene
         .find_by_path("assembly/base_plate/column/arm")

@@ -57,6 +57,7 @@
 //! # Ok(()) }
 //! ```
 
+mod blit;
 mod draw;
 mod gpu;
 mod grid;
@@ -65,6 +66,7 @@ mod mesh;
 mod renderer;
 pub mod shaders;
 
+pub use blit::Blitter;
 pub use draw::{DrawItem, DrawList, Overlays, PixelRect, RenderMode, Shading, TriangleBits, View};
 pub use gpu::STRUCT_SIZES;
 pub use grid::{GridSpacing, MIN_LINE_PIXELS, grid_spacing};

@@ -9,6 +9,9 @@ pub const MESH: &str = include_str!("../../../shaders/mesh.wgsl");
 pub const GRID: &str = include_str!("../../../shaders/grid.wgsl");
 /// Screen-space overlays.
 pub const OVERLAY: &str = include_str!("../../../shaders/overlay.wgsl");
+/// Copies a target into another pass ([`crate::Blitter`]); stands alone, without
+/// `common.wgsl`.
+pub const BLIT: &str = include_str!("../../../shaders/blit.wgsl");
 
 fn with_common(source: &str) -> String {
     format!("{COMMON}\n{source}")
@@ -35,8 +38,15 @@ pub fn modules() -> Vec<(&'static str, String)> {
         ("mesh.wgsl", mesh()),
         ("grid.wgsl", grid()),
         ("overlay.wgsl", overlay()),
+        ("blit.wgsl", BLIT.to_owned()),
     ]
 }
 
 /// Every `.wgsl` file of `shaders/` that the renderer uses, by file name.
-pub const FILES: &[&str] = &["common.wgsl", "mesh.wgsl", "grid.wgsl", "overlay.wgsl"];
+pub const FILES: &[&str] = &[
+    "common.wgsl",
+    "mesh.wgsl",
+    "grid.wgsl",
+    "overlay.wgsl",
+    "blit.wgsl",
+];

@@ -1,15 +1,29 @@
 //! Undo and redo of every edit, grouped the way a user thinks of them (one drag is one
 //! step), after Fyrox's command stack: each [`Edit`] knows how to apply and revert itself.
 
+use riss_scene::selection::TriangleSelection;
 use riss_scene::{NodeId, RemovedSubtree, Scene, SceneError, Transform};
 
-/// What the editor edits: the scene and which nodes are selected.
+/// What the editor edits: the scene, which nodes are selected, and which triangles.
 #[derive(Debug, Clone, Default)]
 pub struct Document {
     /// The scene.
     pub scene: Scene,
     /// Selected nodes, in the order they were selected (the last is the active one).
     pub selected: Vec<NodeId>,
+    /// Selected triangles per node (triangle mode).
+    pub triangles: TriangleSelection,
+}
+
+impl Document {
+    /// A document on `scene` with nothing selected.
+    pub fn new(scene: Scene) -> Self {
+        Self {
+            scene,
+            selected: Vec::new(),
+            triangles: TriangleSelection::new(),
+        }
+    }
 }
 
 /// Where a node sits in the hierarchy: parent, position among siblings, local transform.
@@ -93,6 +107,13 @@ pub enum Edit {
         /// After.
         after: Vec<NodeId>,
     },
+    /// The triangle selection changed.
+    Triangles {
+        /// Before.
+        before: TriangleSelection,
+        /// After.
+        after: TriangleSelection,
+    },
 }
 
 impl Edit {
@@ -130,6 +151,10 @@ impl Edit {
                 doc.selected = after.clone();
                 Ok(())
             }
+            Edit::Triangles { after, .. } => {
+                doc.triangles = after.clone();
+                Ok(())
+            }
         }
     }
 
@@ -155,6 +180,10 @@ impl Edit {
             }
             Edit::Selection { before, .. } => {
                 doc.selected = before.clone();
+                Ok(())
+            }
+            Edit::Triangles { before, .. } => {
+                doc.triangles = before.clone();
                 Ok(())
             }
         }
@@ -183,6 +212,10 @@ impl Edit {
                 true
             }
             (Edit::Selection { after, .. }, Edit::Selection { after: a, .. }) => {
+                after.clone_from(a);
+                true
+            }
+            (Edit::Triangles { after, .. }, Edit::Triangles { after: a, .. }) => {
                 after.clone_from(a);
                 true
             }

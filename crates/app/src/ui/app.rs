@@ -1,0 +1,995 @@
+//! The eframe application: menus, panels, the view area, files (open, save, export,
+//! recent, drag and drop, autosave and recovery), toasts and persisted settings.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use riss_render::DrawList;
+use riss_scene::persist::ObjSpace;
+use riss_scene::persist::autosave::RecoveryOffer;
+use riss_scene::persist::{FileStamp, PersistError};
+
+use crate::draw_list::{Highlights, build_draw_list};
+use crate::editor::files::{
+    AUTOSAVE_INTERVAL, AutosaveSession, EditorSettings, LoadJob, LoadPoll, LoadProgress,
+    ViewSettings, export_obj, recovery_offer, save_glb, suggested_save_path,
+};
+use crate::editor::state::{
+    DragTool, EditorState, Key, Message, MessageLevel, Modifiers, SelectionMode,
+};
+use crate::ui::gpu::ViewResources;
+use crate::ui::panels::{self, OutlinerState};
+use crate::ui::viewports::{self, ViewArea};
+
+/// The key the settings are stored under in eframe's storage.
+pub const SETTINGS_KEY: &str = "riss-settings";
+/// How long a toast stays.
+const TOAST_TIME: Duration = Duration::from_secs(6);
+
+/// What the editor opens at start.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Startup {
+    /// The embedded default scene.
+    DefaultScene,
+    /// A scene file (loaded in the background).
+    File(PathBuf),
+}
+
+/// The editor application.
+pub struct RissApp {
+    /// Everything the user edits and sees (public for UI tests).
+    pub state: EditorState,
+    area: ViewArea,
+    outliner: OutlinerState,
+    settings: EditorSettings,
+    file: Option<PathBuf>,
+    stamp: Option<FileStamp>,
+    load: Option<(LoadJob, Option<LoadProgress>)>,
+    autosave: Option<AutosaveSession>,
+    autosaved_revision: u64,
+    untitled_folder: PathBuf,
+    toasts: Vec<(Message, Instant)>,
+    draw_cache: Option<(u64, Arc<DrawList>)>,
+    render_state: Option<egui_wgpu::RenderState>,
+    gpu_error: Option<String>,
+    recovery: Option<RecoveryOffer>,
+    overwrite_prompt: Option<PathBuf>,
+    show_controls: bool,
+    title: String,
+}
+
+impl RissApp {
+    /// Builds the app: restores settings, sets up the GPU views and opens `startup`.
+    pub fn new(cc: &eframe::CreationContext<'_>, startup: Startup) -> Self {
+        let settings = cc
+            .storage
+            .and_then(|s| s.get_string(SETTINGS_KEY))
+            .and_then(|json| EditorSettings::from_json(&json).ok())
+            .unwrap_or_default();
+        let untitled_folder = eframe::storage_dir("riss").unwrap_or_else(std::env::temp_dir);
+        let scene = match crate::load::load_scene(&crate::load::SceneSource::Default) {
+            Ok(loaded) => loaded.scene,
+            Err(_) => riss_scene::Scene::new(),
+        };
+        let mut app = Self {
+            state: EditorState::new(scene),
+            area: ViewArea::default(),
+            outliner: OutlinerState::default(),
+            settings,
+            file: None,
+            stamp: None,
+            load: None,
+            autosave: None,
+            autosaved_revision: 0,
+            untitled_folder,
+            toasts: Vec::new(),
+            draw_cache: None,
+            render_state: None,
+            gpu_error: None,
+            recovery: None,
+            overwrite_prompt: None,
+            show_controls: false,
+            title: String::new(),
+        };
+        app.apply_settings();
+        match cc.wgpu_render_state.as_ref() {
+            Some(render_state) => match ViewResources::new(render_state) {
+                Ok(resources) => {
+                    render_state
+                        .renderer
+                        .write()
+                        .callback_resources
+                        .insert(resources);
+                    app.render_state = Some(render_state.clone());
+                }
+                Err(e) => app.gpu_error = Some(format!("The views cannot be drawn: {e}")),
+            },
+            None => app.gpu_error = Some("The views need the wgpu renderer.".to_owned()),
+        }
+        match startup {
+            Startup::DefaultScene => app.start_autosave(),
+            Startup::File(path) => app.open(path),
+        }
+        app
+    }
+
+    fn apply_settings(&mut self) {
+        let s = &self.settings;
+        self.area.split_x = s.split_x;
+        self.area.split_y = s.split_y;
+        self.state.maximised = s.maximised;
+        self.state.precision = s.inspector_precision;
+        self.state.snap.grid_step = s.grid_snap;
+        self.state.snap.angle_step_degrees = s.angle_snap_degrees;
+        self.state.set_linked_views(s.linked_views);
+        let views = s.views.clone();
+        for (index, view) in views.iter().enumerate() {
+            if let Some(kind) = view.kind() {
+                self.state.set_view_kind(index, kind);
+            }
+            let mode = match view.mode.as_str() {
+                "wireframe" => riss_render::RenderMode::Wireframe,
+                "xray" => riss_render::RenderMode::XRay,
+                _ => riss_render::RenderMode::Shaded,
+            };
+            self.state.set_render_mode(index, mode);
+            self.state.set_section(index, f64::from(view.section));
+        }
+    }
+
+    fn collect_settings(&mut self) {
+        let s = &mut self.settings;
+        s.split_x = self.area.split_x;
+        s.split_y = self.area.split_y;
+        s.maximised = self.state.maximised;
+        s.inspector_precision = self.state.precision;
+        s.linked_views = self.state.linked_views;
+        s.grid_snap = self.state.snap.grid_step;
+        s.angle_snap_degrees = self.state.snap.angle_step_degrees;
+        for (index, pane) in self.state.panes.iter().enumerate() {
+            let mut view = ViewSettings::new(pane.view.kind);
+            view.mode = match pane.mode {
+                riss_render::RenderMode::Shaded => "shaded",
+                riss_render::RenderMode::Wireframe => "wireframe",
+                riss_render::RenderMode::XRay => "xray",
+            }
+            .to_owned();
+            view.section = pane.section as f32;
+            s.views[index] = view;
+        }
+    }
+
+    /// The settings as they would be saved now.
+    pub fn settings_json(&mut self) -> String {
+        self.collect_settings();
+        self.settings.to_json()
+    }
+
+    /// The file being edited, if it came from one.
+    pub fn file(&self) -> Option<&Path> {
+        self.file.as_deref()
+    }
+
+    /// Whether a file is loading in the background.
+    pub fn is_loading(&self) -> bool {
+        self.load.is_some()
+    }
+
+    // ----- files ----------------------------------------------------------------------
+
+    /// Starts loading a scene file in the background; the window stays responsive and
+    /// the status bar shows progress.
+    pub fn open(&mut self, path: PathBuf) {
+        if let Some((job, _)) = self.load.take() {
+            job.cancel();
+        }
+        self.load = Some((LoadJob::start(path), None));
+    }
+
+    fn poll_load(&mut self, ctx: &egui::Context) {
+        let Some((job, progress)) = &mut self.load else {
+            return;
+        };
+        match job.poll() {
+            LoadPoll::Running(p) => {
+                *progress = Some(p);
+                ctx.request_repaint_after(Duration::from_millis(50));
+            }
+            LoadPoll::Done(result) => {
+                self.load = None;
+                match result {
+                    Ok(doc) => {
+                        let triangles = doc.scene.stats().instanced_triangles;
+                        let took = doc.read_time + doc.parse_time + doc.build_time;
+                        self.state.replace_scene(doc.scene);
+                        self.file = Some(doc.path.clone());
+                        self.stamp = doc.stamp;
+                        self.settings.recent.add(&doc.path);
+                        self.draw_cache = None;
+                        self.state.message(
+                            MessageLevel::Info,
+                            format!(
+                                "Opened {} ({triangles} triangles) in {:.2} s",
+                                doc.path.display(),
+                                took.as_secs_f64()
+                            ),
+                        );
+                        for warning in doc.warnings.iter().take(3) {
+                            self.state.message(MessageLevel::Info, warning.to_string());
+                        }
+                        self.start_autosave();
+                    }
+                    Err(failure) => {
+                        self.settings.recent.prune_missing();
+                        self.state.message(MessageLevel::Error, failure.to_string());
+                    }
+                }
+            }
+        }
+    }
+
+    fn start_autosave(&mut self) {
+        self.autosave = Some(AutosaveSession::new(
+            self.file.as_deref(),
+            &self.untitled_folder,
+            AUTOSAVE_INTERVAL,
+        ));
+        self.autosaved_revision = self.state.content_revision();
+        self.recovery = recovery_offer(self.file.as_deref(), &self.untitled_folder);
+    }
+
+    fn autosave_tick(&mut self) {
+        if self.state.content_revision() != self.autosaved_revision
+            && let Some(autosave) = &self.autosave
+        {
+            self.autosaved_revision = self.state.content_revision();
+            if self.state.is_dirty() {
+                autosave.document_changed(&self.state.doc.scene);
+            } else {
+                // Undone back to the saved state: nothing to recover.
+                autosave.saved();
+            }
+        }
+    }
+
+    fn open_dialog(&mut self) {
+        let mut dialog = rfd::FileDialog::new()
+            .add_filter("Meshes and scenes", &["obj", "glb", "gltf"])
+            .add_filter("Wavefront OBJ", &["obj"])
+            .add_filter("glTF", &["glb", "gltf"]);
+        if let Some(dir) = self.file.as_deref().and_then(Path::parent) {
+            dialog = dialog.set_directory(dir);
+        }
+        if let Some(path) = dialog.pick_file() {
+            self.open(path);
+        }
+    }
+
+    /// Saves to the open file (a .glb or .gltf); other files and the default scene ask
+    /// for a name first.
+    pub fn save(&mut self) {
+        let target = self.file.clone().filter(|p| {
+            p.extension()
+                .and_then(|e| e.to_str())
+                .is_some_and(|e| e.eq_ignore_ascii_case("glb") || e.eq_ignore_ascii_case("gltf"))
+        });
+        match target {
+            Some(path) => self.save_to(&path, false),
+            None => self.save_as_dialog(),
+        }
+    }
+
+    fn save_as_dialog(&mut self) {
+        let suggested = suggested_save_path(self.file.as_deref());
+        let mut dialog = rfd::FileDialog::new()
+            .add_filter("glTF binary", &["glb"])
+            .add_filter("glTF", &["gltf"]);
+        if let Some(name) = suggested.file_name().and_then(|n| n.to_str()) {
+            dialog = dialog.set_file_name(name);
+        }
+        if let Some(dir) = suggested.parent().filter(|d| !d.as_os_str().is_empty()) {
+            dialog = dialog.set_directory(dir);
+        }
+        if let Some(path) = dialog.save_file() {
+            self.save_as(&path);
+        }
+    }
+
+    /// Saves under a new name (replacing a file there) and continues editing that file.
+    pub fn save_as(&mut self, path: &Path) {
+        self.stamp = None;
+        self.save_to(path, true);
+    }
+
+    fn save_to(&mut self, path: &Path, overwrite: bool) {
+        let expected = if self.file.as_deref() == Some(path) {
+            self.stamp.clone()
+        } else {
+            None
+        };
+        match save_glb(&self.state.doc.scene, path, expected.as_ref(), overwrite) {
+            Ok(stamp) => {
+                let renamed = self.file.as_deref() != Some(path);
+                self.file = Some(path.to_path_buf());
+                self.stamp = stamp;
+                self.state.mark_saved();
+                self.settings.recent.add(path);
+                if let Some(autosave) = &self.autosave {
+                    autosave.saved();
+                }
+                if renamed {
+                    self.start_autosave();
+                }
+                self.state
+                    .message(MessageLevel::Info, format!("Saved {}", path.display()));
+            }
+            Err(crate::Error::Persist(PersistError::ChangedOnDisk { path })) => {
+                self.overwrite_prompt = Some(path);
+            }
+            Err(e) => self.state.message(MessageLevel::Error, e.to_string()),
+        }
+    }
+
+    fn export_dialog(&mut self, space: ObjSpace) {
+        let mut name = suggested_save_path(self.file.as_deref());
+        name.set_extension("obj");
+        let mut dialog = rfd::FileDialog::new().add_filter("Wavefront OBJ", &["obj"]);
+        if let Some(n) = name.file_name().and_then(|n| n.to_str()) {
+            dialog = dialog.set_file_name(n);
+        }
+        if let Some(path) = dialog.save_file() {
+            self.export(&path, space);
+        }
+    }
+
+    /// Exports the scene as OBJ (world or local coordinates).
+    pub fn export(&mut self, path: &Path, space: ObjSpace) {
+        match export_obj(&self.state.doc.scene, path, space) {
+            Ok(()) => self
+                .state
+                .message(MessageLevel::Info, format!("Exported {}", path.display())),
+            Err(e) => self.state.message(MessageLevel::Error, e.to_string()),
+        }
+    }
+
+    fn recover(&mut self, offer: &RecoveryOffer) {
+        match riss_scene::import::import_file(&offer.recovery)
+            .map_err(|e| e.to_string())
+            .and_then(|i| riss_scene::Scene::from_imported(i).map_err(|e| e.to_string()))
+        {
+            Ok(scene) => {
+                self.state.replace_scene(scene);
+                // The recovered scene differs from the file: it needs saving.
+                self.state.mark_unsaved();
+                self.draw_cache = None;
+                self.state.message(
+                    MessageLevel::Info,
+                    format!(
+                        "Recovered unsaved changes from {}",
+                        offer.recovery.display()
+                    ),
+                );
+            }
+            Err(e) => self.state.message(
+                MessageLevel::Error,
+                format!("Cannot recover {}: {e}", offer.recovery.display()),
+            ),
+        }
+    }
+
+    // ----- frame ------------------------------------------------------------------------
+
+    fn keyboard(&mut self, ctx: &egui::Context) {
+        if ctx.egui_wants_keyboard_input() {
+            return;
+        }
+        let events = ctx.input(|i| i.events.clone());
+        for event in events {
+            let egui::Event::Key {
+                key,
+                pressed: true,
+                modifiers,
+                ..
+            } = event
+            else {
+                continue;
+            };
+            let m = Modifiers {
+                shift: modifiers.shift,
+                ctrl: modifiers.command,
+                alt: modifiers.alt,
+            };
+            match key {
+                egui::Key::O if m.ctrl => self.open_dialog(),
+                egui::Key::S if m.ctrl && m.shift => self.save_as_dialog(),
+                egui::Key::S if m.ctrl => self.save(),
+                egui::Key::Q if m.ctrl => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
+                _ => {
+                    if let Some(k) = map_key(key) {
+                        self.state.key(k, m, None);
+                    }
+                }
+            }
+        }
+        if ctx.input(|i| i.key_pressed(egui::Key::Tab)) {
+            // Tab is the mode switch here, not focus navigation.
+            ctx.memory_mut(|m| {
+                if let Some(id) = m.focused() {
+                    m.surrender_focus(id);
+                }
+            });
+        }
+    }
+
+    fn dropped_files(&mut self, ctx: &egui::Context) {
+        let dropped: Vec<PathBuf> = ctx.input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_path_buf())
+                .collect()
+        });
+        if let Some(path) = dropped.into_iter().next() {
+            self.open(path);
+        }
+    }
+
+    fn draw_list(&mut self) -> Option<Arc<DrawList>> {
+        let render_state = self.render_state.as_ref()?;
+        if self.gpu_error.is_some() {
+            return None;
+        }
+        let revision = self.state.revision();
+        if let Some((r, list)) = &self.draw_cache
+            && *r == revision
+        {
+            return Some(list.clone());
+        }
+        let mut renderer = render_state.renderer.write();
+        let resources = renderer.callback_resources.get_mut::<ViewResources>()?;
+        if let Some(e) = resources.last_error.take() {
+            self.state
+                .message(MessageLevel::Error, format!("Drawing failed: {e}"));
+        }
+        if let Err(e) = resources.sync_scene(&self.state.doc.scene, self.state.scene_generation()) {
+            self.gpu_error = Some(format!("Cannot upload the meshes: {e}"));
+            return None;
+        }
+        let hovered = self.state.hover.as_ref().and_then(|h| h.triangle);
+        let highlights = Highlights {
+            selected_nodes: &self.state.doc.selected,
+            triangles: (self.state.mode == SelectionMode::Triangles)
+                .then_some(&self.state.doc.triangles),
+            hovered,
+            picked_point: self.state.pick.as_ref().map(|p| p.point_world),
+        };
+        let list = Arc::new(build_draw_list(
+            &self.state.doc.scene,
+            resources.gpu_scene(),
+            &highlights,
+        ));
+        self.draw_cache = Some((revision, list.clone()));
+        Some(list)
+    }
+
+    fn menu_bar(&mut self, ui: &mut egui::Ui) {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                if ui.button("Open…  Ctrl+O").clicked() {
+                    ui.close();
+                    self.open_dialog();
+                }
+                ui.menu_button("Open recent", |ui| {
+                    let entries = self.settings.recent.entries().to_vec();
+                    if entries.is_empty() {
+                        ui.weak("No recent files");
+                    }
+                    for path in entries {
+                        if ui.button(path.display().to_string()).clicked() {
+                            ui.close();
+                            self.open(path);
+                        }
+                    }
+                });
+                ui.separator();
+                if ui.button("Save  Ctrl+S").clicked() {
+                    ui.close();
+                    self.save();
+                }
+                if ui.button("Save as…  Ctrl+Shift+S").clicked() {
+                    ui.close();
+                    self.save_as_dialog();
+                }
+                if ui.button("Export OBJ (world coordinates)…").clicked() {
+                    ui.close();
+                    self.export_dialog(ObjSpace::World);
+                }
+                if ui.button("Export OBJ (local coordinates)…").clicked() {
+                    ui.close();
+                    self.export_dialog(ObjSpace::Local);
+                }
+                ui.separator();
+                if ui.button("Quit  Ctrl+Q").clicked() {
+                    ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+                }
+            });
+            ui.menu_button("Edit", |ui| {
+                let undo = self.state.history.undo_label().map(str::to_owned);
+                let redo = self.state.history.redo_label().map(str::to_owned);
+                if ui
+                    .add_enabled(
+                        undo.is_some(),
+                        egui::Button::new(format!("Undo {}  Ctrl+Z", undo.unwrap_or_default())),
+                    )
+                    .clicked()
+                {
+                    self.state.undo();
+                }
+                if ui
+                    .add_enabled(
+                        redo.is_some(),
+                        egui::Button::new(format!(
+                            "Redo {}  Ctrl+Shift+Z",
+                            redo.unwrap_or_default()
+                        )),
+                    )
+                    .clicked()
+                {
+                    self.state.redo();
+                }
+                ui.separator();
+                if ui.button("Select all  A").clicked() {
+                    self.state.select_all();
+                }
+                if ui.button("Deselect all  Alt+A").clicked() {
+                    self.state.deselect_all();
+                }
+                if ui.button("Hide selected  H").clicked() {
+                    self.state.hide_selected();
+                }
+                if ui.button("Show all  Alt+H").clicked() {
+                    self.state.show_all();
+                }
+                if ui.button("Delete  Del").clicked() {
+                    self.state.delete_selected();
+                }
+                ui.separator();
+                if ui.button("3D cursor to selection").clicked() {
+                    self.state.cursor_to_selection();
+                }
+                ui.separator();
+                ui.label("Snapping (hold Ctrl)");
+                ui.horizontal(|ui| {
+                    ui.label("Grid");
+                    ui.add(
+                        egui::DragValue::new(&mut self.state.snap.grid_step)
+                            .range(1e-6..=1e6)
+                            .speed(0.01),
+                    );
+                });
+                ui.horizontal(|ui| {
+                    ui.label("Angle");
+                    ui.add(
+                        egui::DragValue::new(&mut self.state.snap.angle_step_degrees)
+                            .range(0.1..=180.0)
+                            .suffix("°"),
+                    );
+                });
+            });
+            ui.menu_button("View", |ui| {
+                let pane = self.state.hover.as_ref().map_or(0, |h| h.pane);
+                if ui.button("Frame all  Home").clicked() {
+                    for i in 0..4 {
+                        self.state.frame_all(i);
+                    }
+                }
+                if ui.button("Frame selected  F").clicked() {
+                    for i in 0..4 {
+                        self.state.frame_selected(i);
+                    }
+                }
+                if ui.button("Maximise / restore  Ctrl+Space").clicked() {
+                    self.state.toggle_maximised(pane);
+                }
+                let mut linked = self.state.linked_views;
+                if ui
+                    .checkbox(&mut linked, "Link orthographic views")
+                    .changed()
+                {
+                    self.state.set_linked_views(linked);
+                }
+                if ui.button("Reset layout").clicked() {
+                    self.area.split_x = 0.5;
+                    self.area.split_y = 0.5;
+                    self.state.maximised = None;
+                    for (i, kind) in crate::render_cmd::LAYOUT_2X2.into_iter().enumerate() {
+                        self.state.set_view_kind(i, kind);
+                        self.state.frame_all(i);
+                    }
+                }
+            });
+            ui.separator();
+            let mut mode = self.state.mode;
+            ui.selectable_value(&mut mode, SelectionMode::Objects, "Objects");
+            ui.selectable_value(&mut mode, SelectionMode::Triangles, "Triangles")
+                .on_hover_text("Select triangles inside the active node (Tab)");
+            if mode != self.state.mode {
+                self.state.toggle_mode();
+            }
+            ui.separator();
+            for (tool, label, tip) in [
+                (
+                    DragTool::Select,
+                    "Select",
+                    "Drag: box select; drag a selected node to move it",
+                ),
+                (DragTool::Move, "Move", "Drag: move in the view plane (G)"),
+                (
+                    DragTool::Rotate,
+                    "Rotate",
+                    "Drag: rotate about the view axis (R)",
+                ),
+                (
+                    DragTool::Scale,
+                    "Scale",
+                    "Drag: scale about the selection's centre (S)",
+                ),
+            ] {
+                ui.selectable_value(&mut self.state.drag_tool, tool, label)
+                    .on_hover_text(tip);
+            }
+            ui.separator();
+            if ui.button("Controls").clicked() {
+                self.show_controls = !self.show_controls;
+            }
+        });
+    }
+
+    fn status_bar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            if let Some((job, progress)) = &self.load {
+                let name = job
+                    .path()
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                match progress {
+                    Some(p) => {
+                        let bar = egui::ProgressBar::new(p.fraction.unwrap_or(0.0))
+                            .desired_width(160.0)
+                            .text(format!("{} {name}", p.stage.label()));
+                        let bar = if p.fraction.is_none() {
+                            bar.animate(true)
+                        } else {
+                            bar
+                        };
+                        ui.add(bar);
+                    }
+                    None => {
+                        ui.spinner();
+                        ui.label(format!("Opening {name}"));
+                    }
+                }
+                ui.separator();
+            }
+            let parts = panels::status_text(&self.state);
+            ui.label(parts.join("  |  "));
+            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                let name = self.file.as_deref().and_then(Path::file_name).map_or_else(
+                    || "default scene".to_owned(),
+                    |n| n.to_string_lossy().into_owned(),
+                );
+                ui.weak(if self.state.is_dirty() {
+                    format!("{name} (modified)")
+                } else {
+                    name
+                });
+            });
+        });
+    }
+
+    fn toasts(&mut self, ctx: &egui::Context) {
+        let now = Instant::now();
+        for message in self.state.take_messages() {
+            self.toasts.push((message, now));
+        }
+        self.toasts
+            .retain(|(_, at)| now.duration_since(*at) < TOAST_TIME);
+        if self.toasts.len() > 6 {
+            self.toasts.drain(..self.toasts.len() - 6);
+        }
+        let Some(oldest) = self.toasts.iter().map(|(_, at)| *at).min() else {
+            return;
+        };
+        ctx.request_repaint_after(TOAST_TIME.saturating_sub(now.duration_since(oldest)));
+        egui::Area::new(egui::Id::unique("riss toasts"))
+            .anchor(egui::Align2::RIGHT_BOTTOM, egui::vec2(-12.0, -36.0))
+            .order(egui::Order::Foreground)
+            .show(ctx, |ui| {
+                let mut close = None;
+                for (index, (message, _)) in self.toasts.iter().enumerate() {
+                    let fill = match message.level {
+                        MessageLevel::Info => ui.visuals().window_fill,
+                        MessageLevel::Error => egui::Color32::from_rgb(90, 30, 30),
+                    };
+                    egui::Frame::popup(ui.style()).fill(fill).show(ui, |ui| {
+                        ui.set_max_width(420.0);
+                        ui.horizontal(|ui| {
+                            ui.label(&message.text);
+                            if ui.small_button("✕").clicked() {
+                                close = Some(index);
+                            }
+                        });
+                    });
+                }
+                if let Some(index) = close {
+                    self.toasts.remove(index);
+                }
+            });
+    }
+
+    fn dialogs(&mut self, ctx: &egui::Context) {
+        if let Some(offer) = self.recovery.clone() {
+            egui::Window::new("Recover unsaved changes?")
+                .collapsible(false)
+                .resizable(false)
+                .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
+                .show(ctx, |ui| {
+                    ui.label(format!(
+                        "An autosave newer than the file exists:\n{}",
+                        offer.recovery.display()
+                    ));
+                    ui.horizontal(|ui| {
+                        if ui.button("Recover").clicked() {
+                            self.recovery = None;
+                            self.recover(&offer);
+                        }
+                        if ui.button("Discard").clicked() {
+                            self.recovery = None;
+                            if let Err(e) = std::fs::remove_file(&offer.recovery) {
+                                self.state.message(
+                                    MessageLevel::Error,
+                                    format!("Cannot remove {}: {e}", offer.recovery.display()),
+                                );
+                            }
+                        }
+                    });
+                });
+        }
+        if let Some(path) = self.overwrite_prompt.clone() {
+            egui::Window::new("File changed on disk")
+                .collapsible(false)
+                .resizable(false)
+                .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
+                .show(ctx, |ui| {
+                    ui.label(format!(
+                        "{} was changed by another program since it was opened.",
+                        path.display()
+                    ));
+                    ui.horizontal(|ui| {
+                        if ui.button("Overwrite").clicked() {
+                            self.overwrite_prompt = None;
+                            self.save_to(&path, true);
+                        }
+                        if ui.button("Save as…").clicked() {
+                            self.overwrite_prompt = None;
+                            self.save_as_dialog();
+                        }
+                        if ui.button("Cancel").clicked() {
+                            self.overwrite_prompt = None;
+                        }
+                    });
+                });
+        }
+        if self.show_controls {
+            let mut open = true;
+            egui::Window::new("Controls")
+                .open(&mut open)
+                .show(ctx, |ui| {
+                    egui::Grid::new("controls")
+                        .num_columns(2)
+                        .striped(true)
+                        .show(ui, |ui| {
+                            for (keys, what) in CONTROLS {
+                                ui.monospace(*keys);
+                                ui.label(*what);
+                                ui.end_row();
+                            }
+                        });
+                });
+            self.show_controls = open;
+        }
+    }
+
+    fn update_title(&mut self, ctx: &egui::Context) {
+        let name = self.file.as_deref().and_then(Path::file_name).map_or_else(
+            || "default scene".to_owned(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        let title = format!(
+            "{name}{} — riss",
+            if self.state.is_dirty() { " *" } else { "" }
+        );
+        if title != self.title {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.title = title;
+        }
+    }
+}
+
+/// Every control of the editor, as the Controls window and the README list them.
+pub const CONTROLS: &[(&str, &str)] = &[
+    (
+        "Left click",
+        "Select the nearest node; again at the same spot: the next one behind",
+    ),
+    ("Shift / Ctrl + click", "Add to / toggle in the selection"),
+    (
+        "Left drag",
+        "Box select (Alt: touching); on a selected node: move it",
+    ),
+    (
+        "Middle or right drag",
+        "Pan (orthographic), orbit (perspective); Shift: pan",
+    ),
+    ("Wheel", "Zoom to the cursor"),
+    ("Shift + right click", "Place the 3D cursor"),
+    (
+        "Tab",
+        "Object / triangle mode (triangles of the active node)",
+    ),
+    (
+        "G / R / S",
+        "Move / rotate / scale in the view plane; X/Y/Z lock an axis, type a value, Enter or click confirms, Esc or right click cancels",
+    ),
+    (
+        "Ctrl (while transforming)",
+        "Snap to the grid / angle / scale steps",
+    ),
+    (
+        "A / Alt+A / Ctrl+I",
+        "Select all / deselect all / invert triangles",
+    ),
+    ("H / Alt+H", "Hide selected / show all"),
+    ("X / Delete", "Delete the selected nodes"),
+    ("F / numpad .", "Frame selected"),
+    ("Home", "Frame all"),
+    (
+        "7 / 1 / 3 (Ctrl: opposite)",
+        "Top / front / side view (bottom / back / left)",
+    ),
+    (
+        "5 / 9",
+        "Orthographic / perspective; flip to the opposite view",
+    ),
+    ("4 6 8 2", "Orbit in 15 degree steps"),
+    (
+        "Ctrl+Space",
+        "Maximise the view under the cursor / back to four views",
+    ),
+    ("M", "Measure: click two points"),
+    ("Shift+C", "3D cursor to the origin and frame all"),
+    ("Ctrl+Z / Ctrl+Shift+Z", "Undo / redo"),
+    (
+        "Ctrl+O / Ctrl+S / Ctrl+Shift+S",
+        "Open / save / save as (.glb)",
+    ),
+    ("Drop a file", "Open it"),
+];
+
+/// The editor's key for a window key.
+pub fn map_key(key: egui::Key) -> Option<Key> {
+    use egui::Key as K;
+    let name = key.name();
+    Some(match key {
+        K::Num0
+        | K::Num1
+        | K::Num2
+        | K::Num3
+        | K::Num4
+        | K::Num5
+        | K::Num6
+        | K::Num7
+        | K::Num8
+        | K::Num9 => Key::Digit(name.bytes().next()? - b'0'),
+        K::Period => Key::Period,
+        K::Minus => Key::Minus,
+        K::Tab => Key::Tab,
+        K::Enter => Key::Enter,
+        K::Escape => Key::Escape,
+        K::Backspace => Key::Backspace,
+        K::Delete => Key::Delete,
+        K::Home => Key::Home,
+        K::Space => Key::Space,
+        _ if name.len() == 1 && name.as_bytes()[0].is_ascii_alphabetic() => {
+            Key::Letter(char::from(name.as_bytes()[0].to_ascii_lowercase()))
+        }
+        _ => return None,
+    })
+}
+
+impl eframe::App for RissApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        self.poll_load(&ctx);
+        self.dropped_files(&ctx);
+        self.keyboard(&ctx);
+        egui::Panel::top("riss menu").show(ui, |ui| self.menu_bar(ui));
+        egui::Panel::bottom("riss status").show(ui, |ui| self.status_bar(ui));
+        egui::Panel::right("riss panels")
+            .resizable(true)
+            .default_size(330.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical()
+                    .id_salt("panels scroll")
+                    .show(ui, |ui| {
+                        egui::CollapsingHeader::new("Outliner")
+                            .default_open(true)
+                            .show(ui, |ui| {
+                                panels::outliner(ui, &mut self.state, &mut self.outliner);
+                            });
+                        egui::CollapsingHeader::new("Properties")
+                            .default_open(true)
+                            .show(ui, |ui| {
+                                panels::properties(ui, &mut self.state);
+                            });
+                        egui::CollapsingHeader::new("Pick inspector")
+                            .default_open(true)
+                            .show(ui, |ui| {
+                                panels::inspector(ui, &mut self.state);
+                            });
+                    });
+            });
+        let list = self.draw_list();
+        let gpu_error = self.gpu_error.clone();
+        egui::CentralPanel::default()
+            .frame(egui::Frame::NONE)
+            .show(ui, |ui| {
+                viewports::show(
+                    ui,
+                    &mut self.state,
+                    &mut self.area,
+                    list,
+                    gpu_error.as_deref(),
+                );
+            });
+        self.toasts(&ctx);
+        self.dialogs(&ctx);
+        self.autosave_tick();
+        self.update_title(&ctx);
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        storage.set_string(SETTINGS_KEY, self.settings_json());
+    }
+
+    fn on_exit(&mut self) {
+        if let Some(autosave) = &self.autosave {
+            autosave.flush();
+        }
+    }
+}
+
+/// Opens the editor window and runs until it closes.
+pub fn run(startup: Startup) -> Result<(), eframe::Error> {
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("riss")
+            .with_inner_size([1400.0, 900.0])
+            .with_min_inner_size([640.0, 400.0])
+            .with_drag_and_drop(true),
+        renderer: eframe::Renderer::Wgpu,
+        wgpu_options: egui_wgpu::WgpuConfiguration {
+            wgpu_setup: crate::ui::gpu::wgpu_setup(),
+            ..Default::default()
+        },
+        persist_window: true,
+        ..Default::default()
+    };
+    eframe::run_native(
+        "riss",
+        options,
+        Box::new(move |cc| Ok(Box::new(RissApp::new(cc, startup)))),
+    )
+}
