@@ -885,18 +885,12 @@ fn other_bad_arguments_are_errors() {
 // the binary
 
 #[test]
-fn without_a_subcommand_riss_prints_the_default_scene_and_the_subcommands() {
-    let (code, out, stderr) = binary(&[]);
-    assert_eq!(code, Some(0), "{stderr}");
-    assert!(
-        out.contains("assembly") && out.contains("finger_right"),
-        "{out}"
-    );
-    assert!(
-        out.contains("riss info") && out.contains("riss pick"),
-        "{out}"
-    );
+fn run_without_a_subcommand_prints_the_default_scene_and_the_subcommands() {
     let (in_process, _) = run(&[]).unwrap();
+    assert!(
+        in_process.contains("assembly") && in_process.contains("finger_right"),
+        "{in_process}"
+    );
     assert!(in_process.contains("riss pick SCENE --view"));
 }
 
@@ -919,4 +913,29 @@ fn the_binary_prints_pick_lines_and_help() {
     assert!(out.contains("--ray") && out.contains("--pixel") && out.contains("--all"));
     let (help, _) = run(&["--help"]).unwrap();
     assert!(help.contains("info") && help.contains("pick"));
+}
+
+#[test]
+fn the_readme_lists_every_control_of_the_editor() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md")).unwrap();
+    for (keys, what) in riss::ui::app::CONTROLS {
+        let row = format!("| {keys} | {what} |");
+        assert!(readme.contains(&row), "README lacks the controls row {row}");
+    }
+}
+
+#[test]
+fn without_a_display_the_editor_says_so_and_points_at_the_command_line() {
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_riss"))
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("no display") && stderr.contains("riss info"),
+        "{stderr}"
+    );
 }

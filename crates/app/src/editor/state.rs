@@ -207,6 +207,7 @@ pub struct EditorState {
     /// Decimals shown in the inspector and status bar.
     pub precision: usize,
     cycler: ClickCycler,
+    laid_out: [bool; 4],
     tool: Option<ActiveTool>,
     messages: Vec<Message>,
     revision: u64,
@@ -247,6 +248,7 @@ impl EditorState {
             },
             precision: 4,
             cycler: ClickCycler::new(),
+            laid_out: [false; 4],
             tool: None,
             messages: Vec::new(),
             revision: 1,
@@ -337,11 +339,17 @@ impl EditorState {
     /// orthographic views (the width follows the aspect).
     pub fn set_pane_size(&mut self, pane: usize, size: DVec2) {
         let size = size.max(DVec2::ONE);
-        if let Some(p) = self.panes.get_mut(pane)
-            && p.size != size
-        {
+        let Some(p) = self.panes.get_mut(pane) else {
+            return;
+        };
+        if p.size != size {
             p.size = size;
             self.touch();
+        }
+        // The first real size: frame the scene for it (the start guessed a size).
+        if !self.laid_out[pane] {
+            self.laid_out[pane] = true;
+            self.frame_all(pane);
         }
     }
 
@@ -1363,13 +1371,9 @@ impl EditorState {
             Key::Home => self.frame_all(pane),
             Key::Tab => self.toggle_mode(),
             Key::Space if m.ctrl => self.toggle_maximised(pane),
-            Key::Escape => {
-                if self.measuring {
-                    self.measuring = false;
-                    self.touch();
-                } else {
-                    return false;
-                }
+            Key::Escape if self.measuring => {
+                self.measuring = false;
+                self.touch();
             }
             Key::Digit(7) => self.set_view_kind(
                 pane,

@@ -304,7 +304,7 @@ impl RissApp {
 
     fn save_to(&mut self, path: &Path, overwrite: bool) {
         let expected = if self.file.as_deref() == Some(path) {
-            self.stamp.clone()
+            self.stamp
         } else {
             None
         };

@@ -80,10 +80,8 @@ impl ViewResources {
         if generation != self.scene_generation {
             self.scene = GpuScene::default();
             self.scene_generation = generation;
-            for pane in &mut self.panes {
-                if let Some(p) = pane {
-                    p.drawn_key = None;
-                }
+            for pane in self.panes.iter_mut().flatten() {
+                pane.drawn_key = None;
             }
         }
         self.scene.sync(&self.renderer, scene)

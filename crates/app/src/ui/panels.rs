@@ -70,23 +70,21 @@ fn node_row(
         if children.is_empty() {
             ui.add_space(ui.spacing().icon_width);
         } else if ui
-            .add(egui::Button::new(if open { "⏷" } else { "⏵" }).frame(false))
+            .add(egui::Button::new(if open { "-" } else { "+" }).frame(false))
             .on_hover_text(if open { "Collapse" } else { "Expand" })
             .clicked()
         {
             open = !open;
         }
         let eye = ui
-            .add(egui::Button::new(if visible { "👁" } else { "—" }).frame(false))
-            .on_hover_text(if visible { "Hide" } else { "Show" });
+            .add(egui::Checkbox::without_text(&mut visible.clone()))
+            .on_hover_text(if visible { "Shown: click to hide" } else { "Hidden: click to show" });
         if eye.clicked() {
             state.set_visible(id, !visible);
         }
         let renaming = outliner.renaming.as_ref().is_some_and(|(n, _)| *n == id);
         if renaming {
-            let Some((_, text)) = outliner.renaming.as_mut() else {
-                return None;
-            };
+            let (_, text) = outliner.renaming.as_mut()?;
             let edit = ui.add(
                 egui::TextEdit::singleline(text)
                     .id(row_id.with("rename"))
@@ -394,7 +392,7 @@ pub fn inspector(ui: &mut egui::Ui, state: &mut EditorState) {
     ui.horizontal(|ui| {
         let mut measuring = state.measuring;
         if ui
-            .toggle_value(&mut measuring, "📏 Measure")
+            .toggle_value(&mut measuring, "Measure")
             .on_hover_text("Clicks in the views pick measure points (M)")
             .changed()
         {

@@ -431,16 +431,10 @@ fn handle_pointer(
     }
     if response.drag_stopped_by(egui::PointerButton::Primary) {
         match area_state.drag.take() {
-            Some(PaneDrag::Box { pane, start, end }) => {
-                if start.distance(end) > 2.0 {
-                    state.box_select(pane, start, end, mods);
-                }
+            Some(PaneDrag::Box { pane, start, end }) if start.distance(end) > 2.0 => {
+                state.box_select(pane, start, end, mods);
             }
-            Some(PaneDrag::Tool) => {
-                if state.tool_from_drag() {
-                    state.tool_confirm();
-                }
-            }
+            Some(PaneDrag::Tool) if state.tool_from_drag() => state.tool_confirm(),
             _ => {}
         }
     }
