@@ -927,7 +927,7 @@ fn the_readme_lists_every_control_of_the_editor() {
 
 #[test]
 fn without_a_display_the_editor_says_so_and_points_at_the_command_line() {
-    let output = std::process::Command::new(env!("CARGO_BIN_EXE_riss"))
+    let output = Command::new(env!("CARGO_BIN_EXE_riss"))
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY")
         .output()

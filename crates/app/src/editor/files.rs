@@ -1166,8 +1166,8 @@ mod tests {
         assert_eq!(settings.views[0].kind_name, "top");
         assert_eq!(settings.views[0].mode, "xray");
         assert_eq!(settings.views[0].section, 1.0);
-        // An unknown view falls back to the pane's default.
-        assert_eq!(settings.views[1].kind_name, "front");
+        // An unknown view falls back to the pane's default (pane 1: the side view).
+        assert_eq!(settings.views[1].kind_name, "side");
         assert_eq!(settings.views[1].mode, "shaded");
         assert_eq!(settings.views[1].section, 0.0);
         // Missing panes keep theirs.
@@ -1200,7 +1200,7 @@ mod tests {
             EditorSettings::from_json(r#"{"views": [{"kind_name": "left"}, {}]}"#).unwrap();
         assert_eq!(settings.views[0].kind_name, "left");
         assert_eq!(settings.views[0].mode, "shaded");
-        assert_eq!(settings.views[1].kind_name, "front");
+        assert_eq!(settings.views[1].kind_name, "side");
 
         assert_eq!(
             EditorSettings::from_json("{}").unwrap(),

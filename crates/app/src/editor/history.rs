@@ -189,6 +189,12 @@ impl Edit {
         }
     }
 
+    /// Whether the edit changes the scene (not only what is selected): such edits make
+    /// the document differ from its file.
+    pub fn changes_scene(&self) -> bool {
+        !matches!(self, Edit::Selection { .. } | Edit::Triangles { .. })
+    }
+
     /// Folds `next` into this edit when both change the same thing (a drag's many
     /// transform steps become one): keeps this `before` and takes `next`'s `after`.
     fn absorb(&mut self, next: &Edit) -> bool {
@@ -229,6 +235,13 @@ impl Edit {
 struct Step {
     label: String,
     edits: Vec<Edit>,
+    id: u64,
+}
+
+impl Step {
+    fn changes_scene(&self) -> bool {
+        self.edits.iter().any(Edit::changes_scene)
+    }
 }
 
 /// The undo and redo stacks.
@@ -237,6 +250,7 @@ pub struct History {
     undo: Vec<Step>,
     redo: Vec<Step>,
     open: Option<Step>,
+    next_id: u64,
 }
 
 impl History {
@@ -249,9 +263,11 @@ impl History {
     /// typed transform, a multi-node delete). Nested calls join the open step.
     pub fn begin_step(&mut self, label: impl Into<String>) {
         if self.open.is_none() {
+            self.next_id += 1;
             self.open = Some(Step {
                 label: label.into(),
                 edits: Vec::new(),
+                id: self.next_id,
             });
         }
     }
@@ -283,9 +299,11 @@ impl History {
                 }
             }
             None => {
+                self.next_id += 1;
                 self.undo.push(Step {
                     label: label.to_owned(),
                     edits: vec![edit],
+                    id: self.next_id,
                 });
                 self.redo.clear();
             }
@@ -320,6 +338,17 @@ impl History {
         let label = step.label.clone();
         self.undo.push(step);
         Ok(Some(label))
+    }
+
+    /// Names the scene's content as the undo stack has it: the id of the newest step that
+    /// changed the scene (0 with none). Undoing back to a saved state gives that state's
+    /// id again, so "modified" can clear; selection steps do not change it.
+    pub fn scene_state(&self) -> u64 {
+        self.undo
+            .iter()
+            .rev()
+            .find(|s| s.changes_scene())
+            .map_or(0, |s| s.id)
     }
 
     /// Label of the step [`History::undo`] would undo.

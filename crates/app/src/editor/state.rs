@@ -207,6 +207,8 @@ pub struct EditorState {
     /// Decimals shown in the inspector and status bar.
     pub precision: usize,
     cycler: ClickCycler,
+    /// The pane of the last click: the cycler's pixels are that pane's.
+    cycler_pane: Option<usize>,
     laid_out: [bool; 4],
     tool: Option<ActiveTool>,
     messages: Vec<Message>,
@@ -248,6 +250,7 @@ impl EditorState {
             },
             precision: 4,
             cycler: ClickCycler::new(),
+            cycler_pane: None,
             laid_out: [false; 4],
             tool: None,
             messages: Vec::new(),
@@ -464,6 +467,9 @@ impl EditorState {
 
     /// Frames `bounds` in a pane, keeping its view direction (and projection).
     fn frame_bounds(&mut self, pane: usize, bounds: DAabb) {
+        // The near and far planes must hold the whole visible scene, not only the framed
+        // part: what lies in front of or behind it stays drawn and pickable.
+        let depth_bounds = bounds.union(&self.doc.scene.visible_world_aabb());
         let Some(p) = self.panes.get_mut(pane) else {
             return;
         };
@@ -479,11 +485,40 @@ impl EditorState {
             camera.eye = camera.center - direction * distance;
             camera.up = p.view.camera.up;
             if let Projection::Orthographic { .. } = p.view.camera.projection {
-                camera = user_ortho(&camera, distance, &bounds);
+                camera = user_ortho(&camera, distance, &depth_bounds);
+            } else if let Projection::Perspective { near, far, .. } = &mut camera.projection {
+                // Only what lies in front of the eye can be kept; the near plane stays a
+                // little in front of it.
+                let (mut closest, mut farthest) = (f64::INFINITY, f64::NEG_INFINITY);
+                for corner in box_corners(&depth_bounds) {
+                    let d = (corner - camera.eye).dot(direction);
+                    closest = closest.min(d);
+                    farthest = farthest.max(d);
+                }
+                *far = far.max(farthest * crate::views::FRAME_MARGIN);
+                *near = near.min(closest.max(distance * 0.01));
             }
             p.view.camera = camera;
         } else {
-            p.view = framed;
+            // Framed on the part, with the depth range of the part and the scene: the eye
+            // moves back along the view direction to where framing both would put it.
+            let mut view = framed;
+            let all = ViewState::framed(kind, depth_bounds, w, h);
+            let forward = kind.direction();
+            view.camera.eye += forward * (all.camera.eye - view.camera.eye).dot(forward);
+            if let (
+                Projection::Orthographic { near, far, .. },
+                Projection::Orthographic {
+                    near: all_near,
+                    far: all_far,
+                    ..
+                },
+            ) = (&mut view.camera.projection, all.camera.projection)
+            {
+                *near = all_near;
+                *far = all_far;
+            }
+            p.view = view;
         }
         self.after_navigation(pane);
     }
@@ -629,13 +664,16 @@ impl EditorState {
     /// Turns linked orthographic views on or off (on aligns them to the first axis view).
     pub fn set_linked_views(&mut self, linked: bool) {
         self.linked_views = linked;
-        if linked
-            && let Some(index) = self
-                .panes
-                .iter()
-                .position(|p| p.view.kind.is_orthographic())
-        {
-            self.after_navigation(index);
+        if linked {
+            // Aligning to the first axis view fixes only the axes it shares; two other
+            // views may share one it does not (top and side share Z, which front does not
+            // show), so each axis view in turn passes its axes on. A view aligned once
+            // keeps its coordinates: the later passes copy equal values.
+            for index in 0..self.panes.len() {
+                if self.panes[index].view.kind.is_orthographic() {
+                    self.after_navigation(index);
+                }
+            }
         }
         self.touch();
     }
@@ -740,6 +778,11 @@ impl EditorState {
             }
             self.record_triangle_selection(before);
             return;
+        }
+        // The same pixel in another pane is another spot: start at the nearest there.
+        if self.cycler_pane != Some(pane) {
+            self.cycler.reset();
+            self.cycler_pane = Some(pane);
         }
         let clicked = self.cycler.click(pixel, &hits);
         if let Some(node) = clicked

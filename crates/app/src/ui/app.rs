@@ -57,17 +57,29 @@ pub struct RissApp {
     overwrite_prompt: Option<PathBuf>,
     show_controls: bool,
     title: String,
+    close_prompt: bool,
+    close_confirmed: bool,
 }
 
 impl RissApp {
     /// Builds the app: restores settings, sets up the GPU views and opens `startup`.
     pub fn new(cc: &eframe::CreationContext<'_>, startup: Startup) -> Self {
+        let untitled_folder = eframe::storage_dir("riss").unwrap_or_else(std::env::temp_dir);
+        Self::with_untitled_folder(cc, startup, untitled_folder)
+    }
+
+    /// [`Self::new`] with the folder for the untitled scene's recovery file: UI tests pass
+    /// a temporary one, so that they neither offer nor overwrite the user's autosave.
+    pub fn with_untitled_folder(
+        cc: &eframe::CreationContext<'_>,
+        startup: Startup,
+        untitled_folder: PathBuf,
+    ) -> Self {
         let settings = cc
             .storage
             .and_then(|s| s.get_string(SETTINGS_KEY))
             .and_then(|json| EditorSettings::from_json(&json).ok())
             .unwrap_or_default();
-        let untitled_folder = eframe::storage_dir("riss").unwrap_or_else(std::env::temp_dir);
         let scene = match crate::load::load_scene(&crate::load::SceneSource::Default) {
             Ok(loaded) => loaded.scene,
             Err(_) => riss_scene::Scene::new(),
@@ -91,6 +103,8 @@ impl RissApp {
             overwrite_prompt: None,
             show_controls: false,
             title: String::new(),
+            close_prompt: false,
+            close_confirmed: false,
         };
         app.apply_settings();
         match cc.wgpu_render_state.as_ref() {
@@ -413,11 +427,14 @@ impl RissApp {
             }
         }
         if ctx.input(|i| i.key_pressed(egui::Key::Tab)) {
-            // Tab is the mode switch here, not focus navigation.
+            // Tab is the mode switch here, not focus navigation: cancel the move egui
+            // planned for this pass, or the first widget takes the focus and every
+            // shortcut after it goes to that widget.
             ctx.memory_mut(|m| {
                 if let Some(id) = m.focused() {
                     m.surrender_focus(id);
                 }
+                m.move_focus(egui::FocusDirection::None);
             });
         }
     }
@@ -717,7 +734,7 @@ impl RissApp {
                         ui.set_max_width(420.0);
                         ui.horizontal(|ui| {
                             ui.label(&message.text);
-                            if ui.small_button("✕").clicked() {
+                            if ui.small_button("×").clicked() {
                                 close = Some(index);
                             }
                         });
@@ -800,6 +817,49 @@ impl RissApp {
                 });
             self.show_controls = open;
         }
+    }
+
+    /// Closing with unsaved changes asks first (the autosave would offer them back, but a
+    /// user expects the question).
+    fn guard_close(&mut self, ctx: &egui::Context) {
+        if ctx.input(|i| i.viewport().close_requested())
+            && self.state.is_dirty()
+            && !self.close_confirmed
+        {
+            ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+            self.close_prompt = true;
+        }
+        if !self.close_prompt {
+            return;
+        }
+        egui::Window::new("Save changes before closing?")
+            .collapsible(false)
+            .resizable(false)
+            .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
+            .show(ctx, |ui| {
+                ui.label("The scene has changes that are not saved.");
+                ui.horizontal(|ui| {
+                    if ui.button("Save").clicked() {
+                        self.close_prompt = false;
+                        self.save();
+                        if !self.state.is_dirty() {
+                            self.close_confirmed = true;
+                            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                        }
+                    }
+                    if ui.button("Discard").clicked() {
+                        self.close_prompt = false;
+                        self.close_confirmed = true;
+                        if let Some(autosave) = &self.autosave {
+                            autosave.saved();
+                        }
+                        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                    }
+                    if ui.button("Cancel").clicked() {
+                        self.close_prompt = false;
+                    }
+                });
+            });
     }
 
     fn update_title(&mut self, ctx: &egui::Context) {
@@ -956,6 +1016,7 @@ impl eframe::App for RissApp {
             });
         self.toasts(&ctx);
         self.dialogs(&ctx);
+        self.guard_close(&ctx);
         self.autosave_tick();
         self.update_title(&ctx);
     }

@@ -78,7 +78,11 @@ fn node_row(
         }
         let eye = ui
             .add(egui::Checkbox::without_text(&mut visible.clone()))
-            .on_hover_text(if visible { "Shown: click to hide" } else { "Hidden: click to show" });
+            .on_hover_text(if visible {
+                "Shown: click to hide"
+            } else {
+                "Hidden: click to show"
+            });
         if eye.clicked() {
             state.set_visible(id, !visible);
         }
@@ -88,6 +92,7 @@ fn node_row(
             let edit = ui.add(
                 egui::TextEdit::singleline(text)
                     .id(row_id.with("rename"))
+                    .hint_text("Node name")
                     .desired_width(140.0),
             );
             edit.request_focus();
@@ -374,7 +379,7 @@ pub fn inspector(ui: &mut egui::Ui, state: &mut EditorState) {
                         ui.label(*label);
                         ui.monospace(value);
                         if ui
-                            .small_button("⎘")
+                            .small_button("Copy")
                             .on_hover_text(format!("Copy {label}"))
                             .clicked()
                         {

@@ -287,7 +287,9 @@ fn pane_header(ui: &mut egui::Ui, state: &mut EditorState, index: usize, header:
             for k in ViewKind::ALL {
                 ui.selectable_value(&mut chosen, k, view_title(k));
             }
-        });
+        })
+        .response
+        .on_hover_text("View");
     if chosen != kind {
         state.set_view_kind(index, chosen);
     }
@@ -312,7 +314,9 @@ fn pane_header(ui: &mut egui::Ui, state: &mut EditorState, index: usize, header:
             for m in [RenderMode::Shaded, RenderMode::Wireframe, RenderMode::XRay] {
                 ui.selectable_value(&mut chosen_mode, m, mode_name(m));
             }
-        });
+        })
+        .response
+        .on_hover_text("Render mode");
     if chosen_mode != mode {
         state.set_render_mode(index, chosen_mode);
     }
@@ -328,10 +332,11 @@ fn pane_header(ui: &mut egui::Ui, state: &mut EditorState, index: usize, header:
         state.set_section(index, section);
     }
     ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+        // Plain text: egui's bundled fonts have no window-control glyphs.
         let label = if state.maximised.is_some() {
-            "🗗"
+            "Restore"
         } else {
-            "🗖"
+            "Max"
         };
         if ui
             .small_button(label)

@@ -1,0 +1,602 @@
+//! UI tests of the editor window with egui_kittest: the whole eframe app (menus, panels,
+//! the four views drawn by riss-render inside egui paint callbacks) driven by simulated
+//! mouse and keyboard input, queried through its AccessKit tree and rendered with wgpu.
+//!
+//! The views need a Vulkan adapter with the features riss-render asks for; here and in
+//! CI that is lavapipe (mesa-vulkan-drivers), which renders without a display.
+//!
+//! Each app gets a temporary folder for the untitled scene's recovery file, so that the
+//! tests neither read nor overwrite the user's autosave.
+//!
+//! `views_render_pick_and_status` writes what the window looked like to
+//! `target/ui-snapshots/*.png` for a human to look at; nothing is compared with a stored
+//! image.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use riss::editor::state::{DragTool, EditorState, SelectionMode};
+use riss::ui::viewports::HEADER_HEIGHT;
+use riss::ui::{RissApp, Startup, panels};
+use riss_scene::NodeId;
+
+/// The window size of the full-app tests (points; one pixel per point).
+const WINDOW: egui::Vec2 = egui::vec2(1400.0, 900.0);
+
+/// The whole editor with the default scene, rendering with riss's wgpu setup.
+fn app(untitled_folder: &Path) -> Harness<'static, RissApp> {
+    let folder = untitled_folder.to_path_buf();
+    Harness::builder()
+        .with_size(WINDOW)
+        .wgpu_setup(riss::ui::gpu::wgpu_setup())
+        .build_eframe(move |cc| RissApp::with_untitled_folder(cc, Startup::DefaultScene, folder))
+}
+
+fn node_named(state: &EditorState, name: &str) -> NodeId {
+    state
+        .doc
+        .scene
+        .nodes()
+        .find(|(_, n)| n.name() == name)
+        .map(|(id, _)| id)
+        .unwrap_or_else(|| panic!("no node named {name:?}"))
+}
+
+fn has_node_named(state: &EditorState, name: &str) -> bool {
+    state.doc.scene.nodes().any(|(_, n)| n.name() == name)
+}
+
+/// The rects of the widgets (not plain labels) named `label`, or described so (the
+/// rotation fields are named by their suffix, "°"), top to bottom, left to right.
+fn widget_rects<S>(harness: &Harness<'_, S>, label: &str) -> Vec<egui::Rect> {
+    let mut rects: Vec<egui::Rect> = harness
+        .query_all_by(|n| {
+            n.role() != Role::Label
+                && (n.label().as_deref() == Some(label)
+                    || n.description().as_deref() == Some(label))
+        })
+        .map(|n| n.rect())
+        .collect();
+    rects.sort_by(|a, b| {
+        (a.top(), a.left())
+            .partial_cmp(&(b.top(), b.left()))
+            .unwrap()
+    });
+    rects
+}
+
+/// The one widget (not a plain label) named `label`.
+fn widget_rect<S>(harness: &Harness<'_, S>, label: &str) -> egui::Rect {
+    let rects = widget_rects(harness, label);
+    assert_eq!(rects.len(), 1, "widgets named {label:?}: {rects:?}");
+    rects[0]
+}
+
+/// The outliner's visibility checkbox in the row of the node button named `name`.
+fn eye_rect<S>(harness: &Harness<'_, S>, name: &str) -> egui::Rect {
+    let row = widget_rect(harness, name);
+    ["Shown: click to hide", "Hidden: click to show"]
+        .into_iter()
+        .flat_map(|label| widget_rects(harness, label))
+        .filter(|r| r.right() <= row.left())
+        .min_by(|a, b| {
+            (a.center().y - row.center().y)
+                .abs()
+                .total_cmp(&(b.center().y - row.center().y).abs())
+        })
+        .unwrap_or_else(|| panic!("no visibility checkbox beside {name:?}"))
+}
+
+/// Whether a plain label (not a widget) with exactly this text is shown.
+fn shows_label<S>(harness: &Harness<'_, S>, text: &str) -> bool {
+    harness
+        .query_by(|n| n.role() == Role::Label && n.value().as_deref() == Some(text))
+        .is_some()
+}
+
+/// The status bar's text (the label that starts with the selection mode).
+fn status_text(harness: &Harness<'_, RissApp>) -> String {
+    harness
+        .query_all_by(|n| n.role() == Role::Label)
+        .filter_map(|n| n.value())
+        .find(|v| v.starts_with("Objects") || v.starts_with("Triangles"))
+        .unwrap_or_default()
+}
+
+/// The four panes' view rects (below their headers): each header starts 4 points left of
+/// its view-kind combo box and is centred on it; the view's size is what the pane told
+/// the editor.
+fn view_rects(harness: &Harness<'_, RissApp>) -> [egui::Rect; 4] {
+    let mut combos: Vec<egui::Rect> = harness
+        .query_all_by_role_and_label(Role::ComboBox, "View")
+        .map(|n| n.rect())
+        .collect();
+    assert_eq!(combos.len(), 4, "view-kind combo boxes: {combos:?}");
+    combos.sort_by(|a, b| {
+        (a.top(), a.left())
+            .partial_cmp(&(b.top(), b.left()))
+            .unwrap()
+    });
+    let state = &harness.state().state;
+    std::array::from_fn(|i| {
+        let combo = combos[i];
+        let min = egui::pos2(
+            combo.left() - 4.0,
+            combo.center().y - HEADER_HEIGHT / 2.0 + HEADER_HEIGHT,
+        );
+        let size = state.panes[i].size;
+        egui::Rect::from_min_size(min, egui::vec2(size.x as f32, size.y as f32))
+    })
+}
+
+fn pointer_button(harness: &Harness<'_, RissApp>, pos: egui::Pos2, pressed: bool) {
+    harness.event(egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::NONE,
+    });
+}
+
+/// A left click at `pos` that leaves the pointer there (so that the views keep their
+/// hover).
+fn click_at(harness: &mut Harness<'_, RissApp>, pos: egui::Pos2) {
+    harness.hover_at(pos);
+    pointer_button(harness, pos, true);
+    pointer_button(harness, pos, false);
+    harness.run();
+}
+
+/// Two clicks at `pos`, each pressed and released within one frame, one frame apart
+/// (a frame is a quarter of a second in the harness, within egui's double-click time).
+fn double_click_at(harness: &mut Harness<'_, RissApp>, pos: egui::Pos2) {
+    harness.hover_at(pos);
+    harness.step();
+    for _ in 0..2 {
+        for pressed in [true, false] {
+            harness.input_mut().events.push(egui::Event::PointerButton {
+                pos,
+                button: egui::PointerButton::Primary,
+                pressed,
+                modifiers: egui::Modifiers::NONE,
+            });
+        }
+        harness.step();
+    }
+    harness.run();
+}
+
+fn wait_for(what: &str, mut done: impl FnMut() -> bool) {
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while !done() {
+        assert!(Instant::now() < deadline, "timed out waiting for {what}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn outliner_selects_renames_hides_and_undoes() {
+    let folder = tempfile::tempdir().unwrap();
+    let recovery = folder.path().join(".untitled.recovery.glb");
+    let mut harness = app(folder.path());
+
+    // The default scene's tree, expanded.
+    for name in [
+        "assembly",
+        "base_plate",
+        "column",
+        "shoulder",
+        "arm",
+        "gripper",
+    ] {
+        widget_rect(&harness, name);
+    }
+    assert!(shows_label(
+        &harness,
+        "Select a node to see its properties."
+    ));
+    assert!(shows_label(&harness, "default scene"));
+
+    // Click selects; the properties panel shows the node's path and local transform.
+    let arm = node_named(&harness.state().state, "arm");
+    let path = harness.state().state.doc.scene.path(arm).unwrap();
+    harness.get_by_label("arm").click();
+    harness.run();
+    assert_eq!(harness.state().state.doc.selected, vec![arm]);
+    assert!(shows_label(&harness, &path), "the path {path:?} is shown");
+    // Local transform grid and world transform grid.
+    assert_eq!(harness.query_all_by_label("Translation").count(), 2);
+    for label in [
+        "Translation X",
+        "Translation Y",
+        "Translation Z",
+        "Rotation Z",
+        "Scale Y",
+    ] {
+        widget_rect(&harness, label);
+    }
+    assert!(status_text(&harness).contains("1 selected"));
+
+    // Double-click renames: select the text, type, Enter.
+    let row = widget_rect(&harness, "arm");
+    double_click_at(&mut harness, row.center());
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    harness.event(egui::Event::Text("lever".to_owned()));
+    harness.key_press(egui::Key::Enter);
+    harness.run();
+    let state = &harness.state().state;
+    assert_eq!(state.doc.scene.node(arm).unwrap().name(), "lever");
+    assert!(!has_node_named(state, "arm"));
+    assert_eq!(state.history.undo_label(), Some("Rename"));
+    widget_rect(&harness, "lever");
+    assert!(widget_rects(&harness, "arm").is_empty());
+    assert!(shows_label(&harness, "default scene (modified)"));
+
+    // The edit reached the autosave, in the folder the app was given.
+    wait_for("the recovery file", || recovery.exists());
+
+    // The eye hides the node (one undo step) ...
+    let eye = eye_rect(&harness, "lever");
+    click_at(&mut harness, eye.center());
+    let node = harness.state().state.doc.scene.node(arm).unwrap();
+    assert!(!node.visible());
+    assert_eq!(harness.state().state.history.undo_label(), Some("Hide"));
+    assert!(
+        widget_rects(&harness, "Hidden: click to show")
+            .iter()
+            .any(|r| (r.center().y - eye.center().y).abs() < 1.0),
+        "the lever's checkbox says it is hidden"
+    );
+
+    // ... and Ctrl+Z, a key press in the window, shows it again; once more undoes the
+    // rename.
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    harness.run();
+    assert!(harness.state().state.doc.scene.node(arm).unwrap().visible());
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    harness.run();
+    assert_eq!(
+        harness.state().state.doc.scene.node(arm).unwrap().name(),
+        "arm"
+    );
+    widget_rect(&harness, "arm");
+
+    // Ctrl+Shift+Z redoes.
+    harness.key_press_modifiers(
+        egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
+        egui::Key::Z,
+    );
+    harness.run();
+    assert_eq!(
+        harness.state().state.doc.scene.node(arm).unwrap().name(),
+        "lever"
+    );
+}
+
+/// The properties panel on its own (no window, no GPU): a drag on a translation field
+/// and a typed value each change the local transform as one undo step.
+#[test]
+fn properties_edits_translation_as_one_undo_step() {
+    let scene = riss::load::load_scene(&riss::load::SceneSource::Default)
+        .unwrap()
+        .scene;
+    let mut state = EditorState::new(scene);
+    let arm = node_named(&state, "arm");
+    state.set_selection(vec![arm]);
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(420.0, 600.0))
+        .build_ui_state(
+            |ui, state: &mut EditorState| panels::properties(ui, state),
+            state,
+        );
+    let local =
+        |h: &Harness<'_, EditorState>| *h.state().doc.scene.node(arm).unwrap().local_transform();
+    let before = local(&harness);
+    assert_eq!(harness.state().history.undo_label(), Some("Select"));
+
+    // Drag "Translation X" to the right in several moves: one step.
+    let field = widget_rect(&harness, "Translation X");
+    let start = field.center();
+    harness.drag_at(start);
+    for i in 1..=5 {
+        harness.hover_at(start + egui::vec2(10.0 * i as f32, 0.0));
+    }
+    harness.drop_at(start + egui::vec2(50.0, 0.0));
+    harness.run();
+    let dragged = local(&harness);
+    assert!(
+        dragged.translation.x > before.translation.x + 0.2,
+        "{} -> {}",
+        before.translation.x,
+        dragged.translation.x
+    );
+    assert_eq!(dragged.translation.y, before.translation.y);
+    assert_eq!(dragged.translation.z, before.translation.z);
+    assert_eq!(dragged.rotation, before.rotation);
+    assert_eq!(dragged.scale, before.scale);
+    assert_eq!(harness.state().history.undo_label(), Some("Edit transform"));
+    harness.state_mut().undo();
+    harness.run();
+    assert_eq!(local(&harness), before, "one undo restores the whole drag");
+    assert_eq!(harness.state().history.undo_label(), Some("Select"));
+
+    // Click "Translation Y", type a value, Enter: one step.
+    harness.get_by_label("Translation Y").click();
+    harness.run();
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    harness.event(egui::Event::Text("2.5".to_owned()));
+    harness.key_press(egui::Key::Enter);
+    harness.run();
+    let typed = local(&harness);
+    assert_eq!(typed.translation.y, 2.5);
+    assert_eq!(typed.translation.x, before.translation.x);
+    assert_eq!(harness.state().history.undo_label(), Some("Edit transform"));
+    harness.state_mut().undo();
+    harness.run();
+    assert_eq!(local(&harness), before);
+
+    // Reset transform: identity, undoable.
+    harness.get_by_label("Reset transform").click();
+    harness.run();
+    assert_eq!(local(&harness), riss_scene::Transform::IDENTITY);
+    harness.state_mut().undo();
+    harness.run();
+    assert_eq!(local(&harness), before);
+}
+
+fn snapshot_dir() -> PathBuf {
+    let target = std::env::var_os("CARGO_TARGET_DIR").map_or_else(
+        || Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target"),
+        PathBuf::from,
+    );
+    target.join("ui-snapshots")
+}
+
+/// A rendered window: RGBA rows, one pixel per point.
+struct Pixels {
+    width: u32,
+    height: u32,
+    rgba: Vec<u8>,
+}
+
+impl Pixels {
+    fn get(&self, x: u32, y: u32) -> [u8; 4] {
+        let i = 4 * (y as usize * self.width as usize + x as usize);
+        [
+            self.rgba[i],
+            self.rgba[i + 1],
+            self.rgba[i + 2],
+            self.rgba[i + 3],
+        ]
+    }
+
+    /// The pixel coordinates inside `rect`.
+    fn coords(&self, rect: egui::Rect) -> impl Iterator<Item = (u32, u32)> + use<> {
+        let (x0, y0) = (rect.left().ceil() as u32, rect.top().ceil() as u32);
+        let x1 = (rect.right().floor() as u32).min(self.width);
+        let y1 = (rect.bottom().floor() as u32).min(self.height);
+        (y0..y1).flat_map(move |y| (x0..x1).map(move |x| (x, y)))
+    }
+}
+
+/// Renders the window with wgpu (the views' paint callbacks included) and saves the
+/// image as `target/ui-snapshots/{name}.png`.
+fn render(harness: &mut Harness<'_, RissApp>, name: &str) -> Pixels {
+    let image = harness.render().expect("render the window");
+    let dir = snapshot_dir();
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("{name}.png"));
+    image.save(&path).unwrap();
+    eprintln!("wrote {}", path.display());
+    Pixels {
+        width: image.width(),
+        height: image.height(),
+        rgba: image.into_raw(),
+    }
+}
+
+/// The pixels of `rect` whose colour differs from the most common one there, as a
+/// fraction of the rect.
+fn non_background_fraction(image: &Pixels, rect: egui::Rect) -> f64 {
+    let mut counts = std::collections::HashMap::<[u8; 4], usize>::new();
+    for (x, y) in image.coords(rect) {
+        *counts.entry(image.get(x, y)).or_default() += 1;
+    }
+    let total: usize = counts.values().sum();
+    let background = counts.values().copied().max().unwrap_or(0);
+    (total - background) as f64 / total.max(1) as f64
+}
+
+/// Pixels of `rect` that differ between two images.
+fn changed_pixels(a: &Pixels, b: &Pixels, rect: egui::Rect) -> usize {
+    a.coords(rect)
+        .filter(|&(x, y)| a.get(x, y) != b.get(x, y))
+        .count()
+}
+
+/// A pixel of `pane` (relative to its view) where the scene is hit: the centre if it
+/// is, else the first on a coarse grid.
+fn pixel_on_scene(state: &EditorState, pane: usize) -> glam::DVec2 {
+    let size = state.panes[pane].size;
+    let centre = size * 0.5;
+    std::iter::once(centre)
+        .chain(
+            (1..10)
+                .flat_map(|j| (1..10).map(move |i| size * glam::dvec2(i as f64, j as f64) / 10.0)),
+        )
+        .find(|p| !state.hits(pane, *p).is_empty())
+        .expect("the scene is somewhere in the view")
+}
+
+#[test]
+fn views_render_pick_and_status() {
+    let folder = tempfile::tempdir().unwrap();
+    let mut harness = app(folder.path());
+    let views = view_rects(&harness);
+    let kinds: Vec<_> = harness
+        .state()
+        .state
+        .panes
+        .iter()
+        .map(|p| p.view.kind.name())
+        .collect();
+    assert_eq!(kinds, ["front", "side", "top", "persp"]);
+
+    // The paint callbacks draw the scene into every pane (not just egui's overlays: the
+    // view's name and the 3D cursor cover far less than this).
+    let first = render(&mut harness, "default_scene");
+    for (i, rect) in views.iter().enumerate() {
+        let fraction = non_background_fraction(&first, *rect);
+        assert!(
+            fraction > 0.03,
+            "pane {i} ({}) looks empty: {fraction}",
+            kinds[i]
+        );
+    }
+    harness.run();
+    assert!(
+        harness.query_by_label_contains("Drawing failed").is_none(),
+        "no drawing error was reported"
+    );
+
+    // Hovering a view names it in the status bar.
+    harness.hover_at(views[1].center());
+    harness.run();
+    assert!(
+        status_text(&harness).contains("side: world"),
+        "{}",
+        status_text(&harness)
+    );
+
+    // A click on the scene in the top view picks: the inspector shows the point.
+    let pixel = pixel_on_scene(&harness.state().state, 2);
+    let pos = views[2].min + egui::vec2(pixel.x as f32, pixel.y as f32);
+    assert!(harness.state().state.pick.is_none());
+    assert!(shows_label(
+        &harness,
+        "Click a surface to inspect the picked point."
+    ));
+    click_at(&mut harness, pos);
+    let state = &harness.state().state;
+    let pick = state.pick.as_ref().expect("the click picked a point");
+    assert_eq!(state.doc.selected, vec![pick.node], "and selected the node");
+    let world_point = pick
+        .lines(state.precision)
+        .into_iter()
+        .find(|(label, _)| *label == "world point")
+        .expect("a world point line");
+    for label in [
+        "node",
+        "triangle",
+        "local point",
+        "world point",
+        "world normal",
+        "distance",
+    ] {
+        assert!(shows_label(&harness, label), "inspector row {label:?}");
+    }
+    assert!(
+        shows_label(&harness, &world_point.1),
+        "the world point's value"
+    );
+    assert!(
+        harness.query_all_by_label("Copy").count() >= 10,
+        "a copy button per row"
+    );
+    let status = status_text(&harness);
+    assert!(
+        status.contains("top: world") && status.contains("1 selected"),
+        "{status}"
+    );
+
+    // Copy all puts the report on the clipboard.
+    harness.get_by_label("Copy all").click_accesskit();
+    harness.step();
+    let copied: Vec<String> = harness
+        .output()
+        .platform_output
+        .commands
+        .iter()
+        .filter_map(|c| match c {
+            egui::OutputCommand::CopyText(text) => Some(text.clone()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(copied.len(), 1, "{copied:?}");
+    assert!(
+        copied[0].contains(&format!("world point\t{}", world_point.1)),
+        "{copied:?}"
+    );
+    harness.run();
+
+    // The views are drawn again when only the editor changed (no resize): deselecting
+    // with Alt+A takes the highlight off.
+    let picked = render(&mut harness, "picked");
+    let views = view_rects(&harness);
+    harness.key_press_modifiers(egui::Modifiers::ALT, egui::Key::A);
+    harness.run();
+    assert!(harness.state().state.doc.selected.is_empty());
+    assert_eq!(view_rects(&harness), views, "same layout");
+    let deselected = render(&mut harness, "deselected");
+    assert!(
+        changed_pixels(&picked, &deselected, views[0]) > 1000,
+        "the front view shows the selection"
+    );
+
+    // Select the picked node again, for triangle mode.
+    click_at(&mut harness, pos);
+    assert_eq!(harness.state().state.doc.selected.len(), 1);
+
+    // Tab toggles triangle mode (a node with a mesh is selected) and back: the first Tab
+    // must not leave egui's keyboard focus on a widget.
+    harness.key_press(egui::Key::Tab);
+    harness.run();
+    assert_eq!(harness.state().state.mode, SelectionMode::Triangles);
+    assert!(status_text(&harness).starts_with("Triangles"));
+    harness.key_press(egui::Key::Tab);
+    harness.run();
+    assert_eq!(harness.state().state.mode, SelectionMode::Objects);
+
+    // The mode buttons.
+    for (label, mode) in [
+        ("Triangles", SelectionMode::Triangles),
+        ("Objects", SelectionMode::Objects),
+    ] {
+        let button = widget_rect(&harness, label);
+        click_at(&mut harness, button.center());
+        assert_eq!(harness.state().state.mode, mode, "{label}");
+    }
+
+    // The drag tool buttons.
+    for (label, tool) in [
+        ("Move", DragTool::Move),
+        ("Rotate", DragTool::Rotate),
+        ("Scale", DragTool::Scale),
+        ("Select", DragTool::Select),
+    ] {
+        let button = widget_rect(&harness, label);
+        click_at(&mut harness, button.center());
+        assert_eq!(harness.state().state.drag_tool, tool, "{label}");
+    }
+
+    // Maximise the front view and back. (The side panel widened for the selection's
+    // properties, so the views are narrower than at the start.)
+    let views = view_rects(&harness);
+    let max = widget_rects(&harness, "Max");
+    assert_eq!(max.len(), 4);
+    click_at(&mut harness, max[0].center());
+    assert_eq!(harness.state().state.maximised, Some(0));
+    assert_eq!(
+        harness
+            .query_all_by_role_and_label(Role::ComboBox, "View")
+            .count(),
+        1
+    );
+    harness.get_by_label("Restore").click();
+    harness.run();
+    assert_eq!(harness.state().state.maximised, None);
+    assert_eq!(view_rects(&harness), views);
+}
