@@ -214,7 +214,7 @@ pub struct EditorState {
     messages: Vec<Message>,
     revision: u64,
     scene_generation: u64,
-    saved_revision: Option<u64>,
+    saved_state: Option<u64>,
     content_revision: u64,
 }
 
@@ -256,7 +256,7 @@ impl EditorState {
             messages: Vec::new(),
             revision: 1,
             scene_generation: 1,
-            saved_revision: Some(0),
+            saved_state: Some(0),
             content_revision: 0,
         }
     }
@@ -273,7 +273,7 @@ impl EditorState {
         self.cycler.reset();
         self.scene_generation += 1;
         self.content_revision = 0;
-        self.saved_revision = Some(0);
+        self.saved_state = Some(0);
         for index in 0..4 {
             self.frame_all(index);
         }
@@ -292,17 +292,17 @@ impl EditorState {
 
     /// Whether the scene has changes that are not saved.
     pub fn is_dirty(&self) -> bool {
-        self.saved_revision != Some(self.content_revision)
+        self.saved_state != Some(self.history.scene_state())
     }
 
     /// Records that the scene as it is now was saved.
     pub fn mark_saved(&mut self) {
-        self.saved_revision = Some(self.content_revision);
+        self.saved_state = Some(self.history.scene_state());
     }
 
     /// Records that the scene differs from its file (a recovered autosave).
     pub fn mark_unsaved(&mut self) {
-        self.saved_revision = None;
+        self.saved_state = None;
         self.touch();
     }
 
