@@ -20,7 +20,9 @@ struct MeshVarying {
     @location(2) clip_zw: vec2<f32>,
 };
 
-const HIGHLIGHT: vec3<f32> = vec3<f32>(1.0, 0.42, 0.05);
+// Magenta: CAD parts come in greys, blues, and warm paints; a selection tinted towards
+// magenta reads on all of them (orange vanished on orange parts, cyan on blue ones).
+const HIGHLIGHT: vec3<f32> = vec3<f32>(1.0, 0.3, 0.85);
 const SELECTED_TRIANGLE: vec3<f32> = vec3<f32>(1.0, 0.06, 0.02);
 const HOVERED_TRIANGLE: vec3<f32> = vec3<f32>(1.0, 0.9, 0.35);
 const BACK_FACE: vec3<f32> = vec3<f32>(0.75, 0.06, 0.22);
@@ -64,7 +66,7 @@ fn shade(
 
     var base = draw.color.rgb;
     if (flags & DRAW_SELECTED) != 0u {
-        base = mix(base, HIGHLIGHT, 0.3);
+        base = mix(base, HIGHLIGHT, 0.45);
     }
     if triangle_selected(triangle) {
         base = mix(base, SELECTED_TRIANGLE, 0.8);

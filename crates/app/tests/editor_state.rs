@@ -1636,3 +1636,52 @@ fn modified_follows_undo_back_to_the_saved_state() {
     state.mark_unsaved();
     assert!(state.is_dirty());
 }
+
+#[test]
+fn a_part_moved_towards_the_viewer_stays_inside_every_depth_range() {
+    let mut state = editor();
+    let arm = id(&state, "arm");
+    state.set_selection(vec![arm]);
+    // Top view (pane 2) looks down -Y: lift the arm 50 units towards its eye.
+    type_keys(
+        &mut state,
+        2,
+        &[
+            Key::Letter('g'),
+            Key::Letter('y'),
+            Key::Digit(5),
+            Key::Digit(0),
+            Key::Enter,
+        ],
+    );
+    let moved = state.doc.scene.node(arm).unwrap().subtree_aabb();
+    assert!(moved.min.y > 40.0, "{moved:?}");
+    for (index, pane) in state.panes.iter().enumerate() {
+        let camera = pane.view.camera;
+        let forward = camera.forward().unwrap();
+        let (near, far) = match camera.projection {
+            riss_math::Projection::Orthographic { near, far, .. }
+            | riss_math::Projection::Perspective { near, far, .. } => (near, far),
+        };
+        for corner in corners(&state.doc.scene.visible_world_aabb()) {
+            let depth = (corner - camera.eye).dot(forward);
+            if !camera.is_orthographic() && depth <= 0.0 {
+                // Behind a perspective eye nothing can be shown; the eye stays put.
+                continue;
+            }
+            assert!(
+                depth > near && depth < far,
+                "pane {index}: corner {corner} at depth {depth} outside {near}..{far}"
+            );
+        }
+    }
+    // And a click on the lifted arm in the top view picks it.
+    let pixel = centre_pixel(&state, 2, arm);
+    state.click(2, pixel, Modifiers::NONE);
+    assert!(
+        state
+            .pick
+            .as_ref()
+            .is_some_and(|p| p.node_path.contains("arm"))
+    );
+}

@@ -161,6 +161,8 @@ pub struct HoverInfo {
     pub world_on_plane: DVec3,
     /// The node under the cursor, its path and the hit point in its local coordinates.
     pub node: Option<(NodeId, String, DVec3)>,
+    /// The surface point under the cursor in world coordinates.
+    pub hit_world: Option<DVec3>,
     /// The triangle under the cursor (triangle mode, active node only).
     pub triangle: Option<(NodeId, u32)>,
 }
@@ -313,6 +315,14 @@ impl EditorState {
 
     fn touch(&mut self) {
         self.revision += 1;
+        // Whatever changed (a part moved, a view turned), every camera's depth range keeps
+        // the whole visible scene: nothing moved in front of the near plane is clipped.
+        let bounds = self.doc.scene.visible_world_aabb();
+        if !bounds.is_empty() {
+            for pane in &mut self.panes {
+                fit_depth(&mut pane.view.camera, &bounds);
+            }
+        }
     }
 
     fn scene_changed(&mut self) {
@@ -705,6 +715,7 @@ impl EditorState {
             pane,
             pixel,
             world_on_plane,
+            hit_world: hit.as_ref().map(|h| h.point_world),
             node: hit.map(|h| (h.node, h.path, h.point_local)),
             triangle,
         });
@@ -1500,6 +1511,36 @@ fn user_ortho(camera: &Camera, distance: f64, bounds: &DAabb) -> Camera {
             near: 0.9 * radius,
             far: 3.1 * radius,
         },
+    }
+}
+
+/// Sets a camera's depth range around `bounds` without changing what it shows: an
+/// orthographic eye moves along the view direction to two bounding radii before the box
+/// (near and far at 0.9 and 3.1 radii, as [`crate::views::frame_all`] has them); a
+/// perspective eye stays and near and far bracket the box (near stays positive).
+pub fn fit_depth(camera: &mut Camera, bounds: &DAabb) {
+    let Ok(forward) = camera.forward() else {
+        return;
+    };
+    let radius = (bounds.size().length() * 0.5).max(1e-9);
+    let centre = bounds.center();
+    match &mut camera.projection {
+        Projection::Orthographic { near, far, .. } => {
+            // The box centre's depth in front of the camera centre; the eye stays behind
+            // the camera centre (orbiting turns the eye about it).
+            let ahead = (centre - camera.center).dot(forward);
+            let back = (2.0 * radius - ahead).max(0.1 * radius);
+            let distance = ahead + back;
+            camera.eye = camera.center - forward * back;
+            *near = distance - 1.1 * radius;
+            *far = distance + 1.1 * radius;
+        }
+        Projection::Perspective { near, far, .. } => {
+            let depth = (centre - camera.eye).dot(forward);
+            let new_far = (depth + 1.1 * radius).max(1e-6);
+            *far = new_far;
+            *near = (depth - 1.1 * radius).max(new_far * 1e-5);
+        }
     }
 }
 

@@ -452,7 +452,8 @@ impl RissApp {
         }
     }
 
-    fn draw_list(&mut self) -> Option<Arc<DrawList>> {
+    /// The draw list of the editor's current revision, with that revision.
+    fn draw_list(&mut self) -> Option<(u64, Arc<DrawList>)> {
         let render_state = self.render_state.as_ref()?;
         if self.gpu_error.is_some() {
             return None;
@@ -461,7 +462,7 @@ impl RissApp {
         if let Some((r, list)) = &self.draw_cache
             && *r == revision
         {
-            return Some(list.clone());
+            return Some((revision, list.clone()));
         }
         let mut renderer = render_state.renderer.write();
         let resources = renderer.callback_resources.get_mut::<ViewResources>()?;
@@ -473,7 +474,13 @@ impl RissApp {
             self.gpu_error = Some(format!("Cannot upload the meshes: {e}"));
             return None;
         }
-        let hovered = self.state.hover.as_ref().and_then(|h| h.triangle);
+        let triangle_mode = self.state.mode == SelectionMode::Triangles;
+        let hovered = self
+            .state
+            .hover
+            .as_ref()
+            .and_then(|h| h.triangle)
+            .filter(|_| triangle_mode);
         let highlights = Highlights {
             selected_nodes: &self.state.doc.selected,
             triangles: (self.state.mode == SelectionMode::Triangles)
@@ -487,7 +494,7 @@ impl RissApp {
             &highlights,
         ));
         self.draw_cache = Some((revision, list.clone()));
-        Some(list)
+        Some((revision, list))
     }
 
     fn menu_bar(&mut self, ui: &mut egui::Ui) {
@@ -981,8 +988,11 @@ impl eframe::App for RissApp {
             .resizable(true)
             .default_size(330.0)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical()
+                // Both ways: wide values scroll instead of widening the panel (and
+                // shifting the views) whenever the selection changes.
+                egui::ScrollArea::both()
                     .id_salt("panels scroll")
+                    .auto_shrink([false, false])
                     .show(ui, |ui| {
                         egui::CollapsingHeader::new("Outliner")
                             .default_open(true)
@@ -1010,10 +1020,15 @@ impl eframe::App for RissApp {
                     ui,
                     &mut self.state,
                     &mut self.area,
-                    list,
+                    list.clone(),
                     gpu_error.as_deref(),
                 );
             });
+        // A click in one pane changed the editor after the list was built: the panes drew
+        // the frame's list; draw once more with the new one.
+        if list.is_some_and(|(revision, _)| revision != self.state.revision()) {
+            ctx.request_repaint();
+        }
         self.toasts(&ctx);
         self.dialogs(&ctx);
         self.guard_close(&ctx);

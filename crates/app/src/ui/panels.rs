@@ -180,7 +180,8 @@ fn node_row(
 /// them.
 pub fn euler_degrees(rotation: DQuat) -> DVec3 {
     let (x, y, z) = rotation.to_euler(EulerRot::XYZ);
-    DVec3::new(x.to_degrees(), y.to_degrees(), z.to_degrees())
+    // + 0.0 turns -0.0 into 0.0, which the fields would show as "-0.0°".
+    DVec3::new(x.to_degrees(), y.to_degrees(), z.to_degrees()) + DVec3::ZERO
 }
 
 /// The rotation of Euler angles in degrees (X then Y then Z).
@@ -437,12 +438,16 @@ pub fn status_text(state: &EditorState) -> Vec<String> {
     }
     if let Some(hover) = &state.hover {
         parts.push(format!(
-            "{}: world {}",
+            "{}: world {} (view plane)",
             state.panes[hover.pane].view.kind.name(),
             format_vec3(hover.world_on_plane, precision)
         ));
-        if let Some((_, path, local)) = &hover.node {
-            parts.push(format!("{path}: local {}", format_vec3(*local, precision)));
+        if let (Some((_, path, local)), Some(world)) = (&hover.node, hover.hit_world) {
+            parts.push(format!(
+                "{path}: world {}, local {}",
+                format_vec3(world, precision),
+                format_vec3(*local, precision)
+            ));
         }
     }
     let selected = state.doc.selected.len();
@@ -451,7 +456,12 @@ pub fn status_text(state: &EditorState) -> Vec<String> {
     }
     let triangles = state.doc.triangles.count();
     if triangles > 0 {
-        parts.push(format!("{triangles} triangles selected"));
+        let noun = if triangles == 1 {
+            "triangle"
+        } else {
+            "triangles"
+        };
+        parts.push(format!("{triangles} {noun} selected"));
     }
     if let Some(distance) = state.measure.distance() {
         parts.push(format!("distance {}", format_scalar(distance, precision)));

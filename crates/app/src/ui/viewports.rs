@@ -128,7 +128,7 @@ pub fn show(
     ui: &mut egui::Ui,
     state: &mut EditorState,
     area_state: &mut ViewArea,
-    list: Option<Arc<DrawList>>,
+    list: Option<(u64, Arc<DrawList>)>,
     gpu_error: Option<&str>,
 ) {
     let area = ui.available_rect_before_wrap();
@@ -200,7 +200,7 @@ fn pane(
     area_state: &mut ViewArea,
     index: usize,
     rect: egui::Rect,
-    list: Option<Arc<DrawList>>,
+    list: Option<(u64, Arc<DrawList>)>,
     gpu_error: Option<&str>,
 ) -> bool {
     let header = egui::Rect::from_min_size(rect.min, egui::vec2(rect.width(), HEADER_HEIGHT));
@@ -225,7 +225,7 @@ fn pane(
         (view_rect.height() * ppp).round().max(1.0) as u32,
     ];
     match (list, gpu_error) {
-        (Some(list), None) => {
+        (Some((revision, list)), None) => {
             let p = state.panes[index];
             let mut view = View::new(p.view.camera, PixelRect::full(pixels[0], pixels[1]));
             view.mode = p.mode;
@@ -234,7 +234,9 @@ fn pane(
                 view_rect,
                 PaneCallback {
                     pane: index,
-                    revision: state.revision(),
+                    // The revision the list was built for: a pane drawn after a click
+                    // in an earlier pane must not label the old list as new.
+                    revision,
                     list,
                     view,
                     size: pixels,
