@@ -600,3 +600,169 @@ fn views_render_pick_and_status() {
     assert_eq!(harness.state().state.maximised, None);
     assert_eq!(view_rects(&harness), views);
 }
+
+/// What one run saves (layout, view settings, precision, recent files), the next restores.
+#[test]
+fn settings_persist_between_runs() {
+    use riss::editor::files::EditorSettings;
+    use riss::views::ViewKind;
+    use riss_render::RenderMode;
+
+    let folder = tempfile::tempdir().unwrap();
+    let recent = folder.path().join("recent.obj");
+    std::fs::write(&recent, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    let mut first = app(folder.path());
+    first.run();
+    let state = &mut first.state_mut().state;
+    state.set_view_kind(0, ViewKind::Back);
+    state.set_render_mode(1, RenderMode::Wireframe);
+    state.set_section(2, 0.25);
+    state.toggle_maximised(3);
+    state.precision = 7;
+    state.set_linked_views(false);
+    first.run();
+    let mut settings_first = first.state_mut().settings_json();
+    let mut restored = EditorSettings::from_json(&settings_first).unwrap();
+    restored.recent.add(&recent);
+    settings_first = restored.to_json();
+
+    let untitled = folder.path().to_path_buf();
+    let mut second = Harness::builder()
+        .with_size(WINDOW)
+        .wgpu_setup(riss::ui::gpu::wgpu_setup())
+        .build_eframe(move |cc| {
+            RissApp::with_settings(cc, Startup::DefaultScene, untitled, restored)
+        });
+    second.run();
+    let app = second.state_mut();
+    assert_eq!(app.state.panes[0].view.kind, ViewKind::Back);
+    assert_eq!(app.state.panes[1].mode, RenderMode::Wireframe);
+    assert_eq!(app.state.panes[2].section, 0.25);
+    assert_eq!(app.state.maximised, Some(3));
+    assert_eq!(app.state.precision, 7);
+    assert!(!app.state.linked_views);
+    assert_eq!(
+        app.settings_json(),
+        settings_first,
+        "the second run saves what it restored"
+    );
+    // The recent file is in the File menu.
+    second.get_by_label("File").click();
+    second.run();
+    second.get_by_label("Open recent").hover();
+    second.run();
+    assert!(
+        second
+            .query_by_label(&recent.canonicalize().unwrap().display().to_string())
+            .is_some(),
+        "the recent file is listed"
+    );
+}
+
+/// Dragging an outliner row onto another reparents it (keeping its world placement), and
+/// onto the area below the tree moves it to the top level; each is one undo step.
+#[test]
+fn outliner_drag_reparents() {
+    let folder = tempfile::tempdir().unwrap();
+    let mut harness = app(folder.path());
+    harness.run();
+    let bolt = node_named(&harness.state().state, "bolt_0");
+    let column = node_named(&harness.state().state, "column");
+    let world_before = harness
+        .state()
+        .state
+        .doc
+        .scene
+        .node(bolt)
+        .unwrap()
+        .world_from_local();
+
+    let from = widget_rect(&harness, "bolt_0").center();
+    let to = widget_rect(&harness, "column").center();
+    harness.drag_at(from);
+    for i in 1..=8 {
+        harness.hover_at(from.lerp(to, i as f32 / 8.0));
+    }
+    harness.drop_at(to);
+    harness.run();
+    let state = &harness.state().state;
+    let node = state.doc.scene.node(bolt).unwrap();
+    assert_eq!(node.parent(), Some(column), "bolt_0 moved under column");
+    let world_after = node.world_from_local();
+    assert!(
+        (world_after.translation - world_before.translation).length() < 1e-9
+            && (world_after.matrix3 - world_before.matrix3).abs_diff_eq(glam::DMat3::ZERO, 1e-9),
+        "the world placement is kept"
+    );
+    assert_eq!(state.history.undo_label(), Some("Reparent"));
+
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    harness.run();
+    assert_ne!(
+        harness.state().state.doc.scene.node(bolt).unwrap().parent(),
+        Some(column),
+        "undo puts it back"
+    );
+}
+
+/// A left drag on empty space in a view draws a box and selects what lies inside; G, X,
+/// a typed 1 and Enter then move the selection one unit along X.
+#[test]
+fn box_select_and_typed_move_in_a_view() {
+    let folder = tempfile::tempdir().unwrap();
+    let mut harness = app(folder.path());
+    harness.run();
+    let views = view_rects(&harness);
+    // The top view (bottom left): a box over the whole pane selects every shown part.
+    let top = views[2];
+    let (a, b) = (
+        top.min + egui::vec2(3.0, 3.0),
+        top.max - egui::vec2(3.0, 3.0),
+    );
+    harness.drag_at(a);
+    for i in 1..=6 {
+        harness.hover_at(a.lerp(b, i as f32 / 6.0));
+    }
+    harness.drop_at(b);
+    harness.run();
+    let selected = harness.state().state.doc.selected.len();
+    assert!(selected >= 10, "the box selected {selected} nodes");
+
+    let root = harness.state().state.doc.scene.roots()[0];
+    harness.state_mut().state.set_selection(vec![root]);
+    let before = harness
+        .state()
+        .state
+        .doc
+        .scene
+        .node(root)
+        .unwrap()
+        .world_from_local()
+        .translation;
+    harness.hover_at(top.center());
+    harness.run();
+    for key in [
+        egui::Key::G,
+        egui::Key::X,
+        egui::Key::Num1,
+        egui::Key::Enter,
+    ] {
+        harness.key_press(key);
+        harness.run();
+    }
+    let after = harness
+        .state()
+        .state
+        .doc
+        .scene
+        .node(root)
+        .unwrap()
+        .world_from_local()
+        .translation;
+    assert!(
+        (after - before - glam::DVec3::X).length() < 1e-12,
+        "{before} -> {after}"
+    );
+    assert_eq!(harness.state().state.history.undo_label(), Some("Move"));
+    assert!(!harness.state().state.tool_active());
+}

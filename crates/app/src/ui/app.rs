@@ -75,11 +75,23 @@ impl RissApp {
         startup: Startup,
         untitled_folder: PathBuf,
     ) -> Self {
+        // Settings that do not parse (a newer or hand-broken file) give the defaults.
         let settings = cc
             .storage
             .and_then(|s| s.get_string(SETTINGS_KEY))
             .and_then(|json| EditorSettings::from_json(&json).ok())
             .unwrap_or_default();
+        Self::with_settings(cc, startup, untitled_folder, settings)
+    }
+
+    /// [`Self::with_untitled_folder`] with the settings given instead of the stored ones
+    /// (tests check that what one run saves, the next restores).
+    pub fn with_settings(
+        cc: &eframe::CreationContext<'_>,
+        startup: Startup,
+        untitled_folder: PathBuf,
+        settings: EditorSettings,
+    ) -> Self {
         let scene = match crate::load::load_scene(&crate::load::SceneSource::Default) {
             Ok(loaded) => loaded.scene,
             Err(_) => riss_scene::Scene::new(),
