@@ -766,3 +766,118 @@ fn box_select_and_typed_move_in_a_view() {
     assert_eq!(harness.state().state.history.undo_label(), Some("Move"));
     assert!(!harness.state().state.tool_active());
 }
+
+/// A file dropped on the window, as the window system hands it over.
+#[derive(Debug)]
+struct Dropped(PathBuf);
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &Path {
+        &self.0
+    }
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+/// A grid of `n` x `n` quads (2 n² triangles) as OBJ text.
+fn grid_obj(n: usize) -> String {
+    let mut text = String::with_capacity(n * n * 40);
+    for j in 0..=n {
+        for i in 0..=n {
+            text.push_str(&format!("v {i} 0 {j}\n"));
+        }
+    }
+    let at = |i: usize, j: usize| j * (n + 1) + i + 1;
+    for j in 0..n {
+        for i in 0..n {
+            text.push_str(&format!(
+                "f {} {} {} {}\n",
+                at(i, j),
+                at(i, j + 1),
+                at(i + 1, j + 1),
+                at(i + 1, j)
+            ));
+        }
+    }
+    text
+}
+
+/// Dropping a large file opens it in the background: frames keep coming while it loads
+/// (the window answers input), the status bar shows the load, and the scene is replaced
+/// when it is done. A broken file gives a message in the window naming the file, and
+/// the scene stays.
+#[test]
+fn dropped_files_load_in_the_background_and_errors_show_in_the_window() {
+    let folder = tempfile::tempdir().unwrap();
+    let big = folder.path().join("big_grid.obj");
+    std::fs::write(&big, grid_obj(300)).unwrap();
+    let mut harness = app(folder.path());
+    harness.run();
+
+    harness
+        .input_mut()
+        .dropped_files
+        .push(std::sync::Arc::new(Dropped(big.clone())));
+    harness.step();
+    assert!(harness.state().is_loading(), "the drop started a load");
+    let mut frames_while_loading = 0;
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while harness.state().is_loading() {
+        assert!(Instant::now() < deadline, "the load did not finish");
+        // The UI keeps answering: a frame with the pointer over the outliner.
+        harness.hover_at(egui::pos2(WINDOW.x - 100.0, 100.0));
+        harness.step();
+        frames_while_loading += 1;
+    }
+    harness.run();
+    assert!(frames_while_loading >= 1);
+    let app = harness.state();
+    assert_eq!(app.file(), Some(big.as_path()));
+    assert_eq!(
+        app.state.doc.scene.stats().instanced_triangles,
+        2 * 300 * 300
+    );
+    assert!(
+        harness
+            .query_all_by(|n| n.value().is_some_and(|v| v.contains("Opened"))
+                || n.label().is_some_and(|l| l.contains("Opened")))
+            .next()
+            .is_some(),
+        "an info message says the file opened"
+    );
+
+    let broken = folder.path().join("broken.obj");
+    std::fs::write(&broken, "v 0 0 0\nv 1 0 0\nf 1 2 7\n").unwrap();
+    harness
+        .input_mut()
+        .dropped_files
+        .push(std::sync::Arc::new(Dropped(broken.clone())));
+    harness.step();
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while harness.state().is_loading() {
+        assert!(Instant::now() < deadline, "the load did not finish");
+        harness.step();
+    }
+    harness.run();
+    assert!(
+        harness
+            .query_all_by(|n| {
+                n.value()
+                    .or_else(|| n.label())
+                    .is_some_and(|t| t.contains("broken.obj"))
+            })
+            .next()
+            .is_some(),
+        "an error message names broken.obj"
+    );
+    assert_eq!(
+        harness.state().file(),
+        Some(big.as_path()),
+        "the open scene stays"
+    );
+    assert_eq!(
+        harness.state().state.doc.scene.stats().instanced_triangles,
+        2 * 300 * 300
+    );
+}
