@@ -1011,15 +1011,17 @@ impl eframe::App for RissApp {
                             .show(ui, |ui| {
                                 panels::outliner(ui, &mut self.state, &mut self.outliner);
                             });
-                        egui::CollapsingHeader::new("Properties")
-                            .default_open(true)
-                            .show(ui, |ui| {
-                                panels::properties(ui, &mut self.state);
-                            });
+                        // The inspector before the properties: what was picked is what
+                        // a click asks about, and it stays in sight.
                         egui::CollapsingHeader::new("Pick inspector")
                             .default_open(true)
                             .show(ui, |ui| {
                                 panels::inspector(ui, &mut self.state);
+                            });
+                        egui::CollapsingHeader::new("Properties")
+                            .default_open(true)
+                            .show(ui, |ui| {
+                                panels::properties(ui, &mut self.state);
                             });
                     });
             });
