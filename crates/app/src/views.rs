@@ -173,17 +173,6 @@ fn framed_box(bounds: DAabb) -> DAabb {
     }
 }
 
-/// The eight corners of a box.
-fn corners(b: &DAabb) -> [DVec3; 8] {
-    std::array::from_fn(|i| {
-        DVec3::new(
-            if i & 1 == 0 { b.min.x } else { b.max.x },
-            if i & 2 == 0 { b.min.y } else { b.max.y },
-            if i & 4 == 0 { b.min.z } else { b.max.z },
-        )
-    })
-}
-
 /// The radius used to place the camera: the bounding sphere's (half the box diagonal),
 /// but never so small that eye, near and far planes coincide in f64 (a box that is a
 /// single point, possibly far from the origin).
@@ -234,7 +223,7 @@ pub fn frame_all(view: ViewKind, bounds: DAabb, width: u32, height: u32) -> Came
         let up_axis = view.screen_up();
         let (mut right_min, mut right_max) = (f64::INFINITY, f64::NEG_INFINITY);
         let (mut up_min, mut up_max) = (f64::INFINITY, f64::NEG_INFINITY);
-        for corner in corners(&b) {
+        for corner in b.corners() {
             let offset = corner - center;
             let r = offset.dot(right_axis);
             let u = offset.dot(up_axis);
@@ -345,7 +334,7 @@ mod tests {
                     let camera = frame_all(view, bounds, w, h);
                     let aspect = f64::from(w) / f64::from(h);
                     let framed = framed_box(bounds);
-                    for corner in corners(&framed) {
+                    for corner in framed.corners() {
                         let p = ndc(&camera, aspect, corner);
                         assert!(
                             p.x.abs() <= 1.0 && p.y.abs() <= 1.0,
@@ -370,7 +359,8 @@ mod tests {
             for (w, h) in SIZES {
                 let camera = frame_all(view, bounds, w, h);
                 let aspect = f64::from(w) / f64::from(h);
-                let max = corners(&bounds)
+                let max = bounds
+                    .corners()
                     .into_iter()
                     .map(|c| ndc(&camera, aspect, c))
                     .fold(0.0_f64, |m, p| m.max(p.x.abs()).max(p.y.abs()));

@@ -114,22 +114,12 @@ fn nodes_under(state: &EditorState, pane: usize, pixel: DVec2) -> Vec<NodeId> {
 /// The pixel rectangle around a world box's projection, `margin` pixels larger.
 fn screen_rect(state: &EditorState, pane: usize, b: &DAabb, margin: f64) -> (DVec2, DVec2) {
     let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
-    for corner in corners(b) {
+    for corner in b.corners() {
         let p = to_pixel(state, pane, corner);
         lo = lo.min(p);
         hi = hi.max(p);
     }
     (lo - margin, hi + margin)
-}
-
-fn corners(b: &DAabb) -> [DVec3; 8] {
-    std::array::from_fn(|i| {
-        DVec3::new(
-            if i & 1 == 0 { b.min.x } else { b.max.x },
-            if i & 2 == 0 { b.min.y } else { b.max.y },
-            if i & 4 == 0 { b.min.z } else { b.max.z },
-        )
-    })
 }
 
 /// A pixel of the top view that shows nothing (the frame leaves a margin around the
@@ -827,7 +817,7 @@ fn numpad_keys_switch_views_and_maximise_keeps_cameras() {
         assert!(s.panes[pane].view.camera.is_orthographic());
         assert!(forward(&s).abs_diff_eq(kind.direction(), 1e-12), "{kind}");
         // The whole scene is in view.
-        for c in corners(&s.doc.scene.visible_world_aabb()) {
+        for c in s.doc.scene.visible_world_aabb().corners() {
             let w = to_window(&s, pane, c);
             assert!(
                 w.x >= 0.0 && w.y >= 0.0 && w.x <= 800.0 && w.y <= 600.0,
@@ -868,7 +858,7 @@ fn numpad_keys_switch_views_and_maximise_keeps_cameras() {
 
 /// Every corner of `b` projects inside the pane and between its near and far planes.
 fn assert_in_view(s: &EditorState, pane: usize, b: &DAabb, what: &str) {
-    for c in corners(b) {
+    for c in b.corners() {
         let w = to_window(s, pane, c);
         assert!(
             w.x >= 0.0 && w.y >= 0.0 && w.x <= PANE_SIZE.x && w.y <= PANE_SIZE.y,
@@ -911,7 +901,7 @@ fn frame_selected_and_frame_all_keep_the_bounds_in_view() {
             // can show.)
             let camera = s.panes[pane].view.camera;
             let forward = camera.forward().unwrap();
-            for c in corners(&all) {
+            for c in all.corners() {
                 let z = to_window(&s, pane, c).z;
                 if camera.is_orthographic() {
                     assert!(
@@ -1663,7 +1653,7 @@ fn a_part_moved_towards_the_viewer_stays_inside_every_depth_range() {
             riss_math::Projection::Orthographic { near, far, .. }
             | riss_math::Projection::Perspective { near, far, .. } => (near, far),
         };
-        for corner in corners(&state.doc.scene.visible_world_aabb()) {
+        for corner in state.doc.scene.visible_world_aabb().corners() {
             let depth = (corner - camera.eye).dot(forward);
             if !camera.is_orthographic() && depth <= 0.0 {
                 // Behind a perspective eye nothing can be shown; the eye stays put.

@@ -113,6 +113,18 @@ macro_rules! aabb_type {
                 self.max - self.min
             }
 
+            /// The eight corners: bit 0 of the index picks max x, bit 1 max y, bit 2 max z
+            /// (meaningless for an empty box).
+            pub fn corners(&self) -> [$vec; 8] {
+                core::array::from_fn(|i| {
+                    <$vec>::new(
+                        if i & 1 == 0 { self.min.x } else { self.max.x },
+                        if i & 2 == 0 { self.min.y } else { self.max.y },
+                        if i & 4 == 0 { self.min.z } else { self.max.z },
+                    )
+                })
+            }
+
             /// Whether `point` is inside or on the boundary.
             pub fn contains_point(&self, point: $vec) -> bool {
                 self.min.cmple(point).all() && point.cmple(self.max).all()

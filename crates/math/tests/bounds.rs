@@ -363,3 +363,21 @@ fn frustum_planes_point_inwards_and_cull_obvious_cases() {
         );
     }
 }
+
+#[test]
+fn corners_are_the_eight_combinations_of_min_and_max() {
+    let b = DAabb::new(DVec3::new(-1.0, 2.0, -3.0), DVec3::new(4.0, 5.0, 6.0));
+    let corners = b.corners();
+    assert_eq!(corners[0], b.min);
+    assert_eq!(corners[7], b.max);
+    assert_eq!(corners[1], DVec3::new(4.0, 2.0, -3.0));
+    assert_eq!(corners[6], DVec3::new(-1.0, 5.0, 6.0));
+    for (i, a) in corners.iter().enumerate() {
+        assert!(b.contains_point(*a));
+        assert!(
+            corners[i + 1..].iter().all(|c| c != a),
+            "corner {i} repeats"
+        );
+    }
+    assert_eq!(DAabb::from_points(corners), b);
+}

@@ -382,7 +382,7 @@ impl EditorState {
             return None;
         }
         let (mut near, mut far) = (f64::INFINITY, f64::NEG_INFINITY);
-        for corner in box_corners(&bounds) {
+        for corner in bounds.corners() {
             let d = corner.dot(forward);
             near = near.min(d);
             far = far.max(d);
@@ -500,7 +500,7 @@ impl EditorState {
                 // Only what lies in front of the eye can be kept; the near plane stays a
                 // little in front of it.
                 let (mut closest, mut farthest) = (f64::INFINITY, f64::NEG_INFINITY);
-                for corner in box_corners(&depth_bounds) {
+                for corner in depth_bounds.corners() {
                     let d = (corner - camera.eye).dot(direction);
                     closest = closest.min(d);
                     farthest = farthest.max(d);
@@ -1554,18 +1554,4 @@ pub fn point_on_view_plane(camera: &Camera, ray: &Ray) -> DVec3 {
     }
     let t = (camera.center - ray.origin()).dot(forward) / denominator;
     ray.origin() + ray.direction() * t
-}
-
-fn box_corners(b: &DAabb) -> [DVec3; 8] {
-    let (lo, hi) = (b.min, b.max);
-    [
-        DVec3::new(lo.x, lo.y, lo.z),
-        DVec3::new(hi.x, lo.y, lo.z),
-        DVec3::new(lo.x, hi.y, lo.z),
-        DVec3::new(hi.x, hi.y, lo.z),
-        DVec3::new(lo.x, lo.y, hi.z),
-        DVec3::new(hi.x, lo.y, hi.z),
-        DVec3::new(lo.x, hi.y, hi.z),
-        DVec3::new(hi.x, hi.y, hi.z),
-    ]
 }
