@@ -881,3 +881,87 @@ fn dropped_files_load_in_the_background_and_errors_show_in_the_window() {
         2 * 300 * 300
     );
 }
+
+/// The per-view settings change what the view draws: the section slider cuts the model
+/// open, x-ray and wireframe redraw the pane, and a measure between two clicks shows its
+/// distance in the inspector and as a line in the views. Writes
+/// `target/ui-snapshots/sections-modes-measure.png`.
+#[test]
+fn sections_modes_and_measure_show_in_the_views() {
+    use riss_render::RenderMode;
+    let folder = tempfile::tempdir().unwrap();
+    let mut harness = app(folder.path());
+    harness.run();
+    let views = view_rects(&harness);
+    let before = render(&mut harness, "before-sections");
+
+    {
+        let state = &mut harness.state_mut().state;
+        state.set_section(0, 0.5);
+        state.set_render_mode(1, RenderMode::XRay);
+        state.set_render_mode(3, RenderMode::Wireframe);
+    }
+    harness.run();
+    // Measure in the top view: M, then two clicks on the plate's corners.
+    harness.hover_at(views[2].center());
+    harness.run();
+    harness.key_press(egui::Key::M);
+    harness.run();
+    assert!(harness.state().state.measuring);
+    let plate = node_named(&harness.state().state, "base_plate");
+    let plate_box = harness
+        .state()
+        .state
+        .doc
+        .scene
+        .node(plate)
+        .unwrap()
+        .world_aabb();
+    let state = &harness.state().state;
+    let on_plate = |t: f64| {
+        let p = plate_box.min.lerp(plate_box.max, t);
+        let pixel = to_pixel(state, 2, glam::DVec3::new(p.x, plate_box.max.y, p.z));
+        views[2].min + egui::vec2(pixel.x as f32, pixel.y as f32)
+    };
+    let (a, b) = (on_plate(0.2), on_plate(0.8));
+    click_at(&mut harness, a);
+    click_at(&mut harness, b);
+    let distance = harness
+        .state()
+        .state
+        .measure
+        .distance()
+        .expect("two measure points");
+    assert!(distance > 0.1, "{distance}");
+    let shown = riss::editor::inspect::format_scalar(distance, harness.state().state.precision);
+    assert!(
+        harness
+            .query_all_by(|n| n.value().or_else(|| n.label()).is_some_and(|t| t == shown))
+            .next()
+            .is_some(),
+        "the inspector shows the distance {shown}"
+    );
+    let after = render(&mut harness, "sections-modes-measure");
+    for (pane, what) in [(0, "section"), (1, "x-ray"), (3, "wireframe")] {
+        let changed = changed_pixels(&before, &after, views[pane]);
+        let area = (views[pane].width() * views[pane].height()) as usize;
+        assert!(
+            changed * 50 > area,
+            "{what}: only {changed} of {area} pixels changed in pane {pane}"
+        );
+    }
+}
+
+/// A pane pixel (relative to the view) of a world point.
+fn to_pixel(state: &EditorState, pane: usize, world: glam::DVec3) -> glam::DVec2 {
+    let p = &state.panes[pane];
+    let viewport = p.viewport();
+    let clip = p
+        .view
+        .camera
+        .clip_from_world(viewport.aspect().unwrap(), riss_math::DepthRange::ZeroToOne)
+        .unwrap();
+    riss_math::project(world, &clip, &viewport, riss_math::DepthRange::ZeroToOne)
+        .unwrap()
+        .truncate()
+}

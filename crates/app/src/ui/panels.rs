@@ -376,9 +376,10 @@ pub fn inspector(ui: &mut egui::Ui, state: &mut EditorState) {
             egui::Grid::new("pick inspector")
                 .num_columns(3)
                 .show(ui, |ui| {
+                    // The button before the value: long values (high precision) run
+                    // off the panel's edge, the button stays in reach.
                     for (label, value) in &lines {
                         ui.label(*label);
-                        ui.monospace(value);
                         if ui
                             .small_button("Copy")
                             .on_hover_text(format!("Copy {label}"))
@@ -386,6 +387,7 @@ pub fn inspector(ui: &mut egui::Ui, state: &mut EditorState) {
                         {
                             ui.ctx().copy_text(value.clone());
                         }
+                        ui.monospace(value);
                         ui.end_row();
                     }
                 });
