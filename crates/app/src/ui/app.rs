@@ -712,10 +712,7 @@ impl RissApp {
             let parts = panels::status_text(&self.state);
             ui.label(parts.join("  |  "));
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-                let name = self.file.as_deref().and_then(Path::file_name).map_or_else(
-                    || "default scene".to_owned(),
-                    |n| n.to_string_lossy().into_owned(),
-                );
+                let name = self.document_name();
                 ui.weak(if self.state.is_dirty() {
                     format!("{name} (modified)")
                 } else {
@@ -881,11 +878,16 @@ impl RissApp {
             });
     }
 
-    fn update_title(&mut self, ctx: &egui::Context) {
-        let name = self.file.as_deref().and_then(Path::file_name).map_or_else(
+    /// The open file's name, or "default scene".
+    fn document_name(&self) -> String {
+        self.file.as_deref().and_then(Path::file_name).map_or_else(
             || "default scene".to_owned(),
             |n| n.to_string_lossy().into_owned(),
-        );
+        )
+    }
+
+    fn update_title(&mut self, ctx: &egui::Context) {
+        let name = self.document_name();
         let title = format!(
             "{name}{} — riss",
             if self.state.is_dirty() { " *" } else { "" }

@@ -185,12 +185,10 @@ fn splitters(ui: &mut egui::Ui, area: egui::Rect, area_state: &mut ViewArea) {
         area_state.split_x = 0.5;
         area_state.split_y = 0.5;
     }
-    let stroke = ui.visuals().widgets.noninteractive.bg_stroke;
     ui.painter()
         .rect_filled(vertical, 0.0, ui.visuals().extreme_bg_color);
     ui.painter()
         .rect_filled(horizontal, 0.0, ui.visuals().extreme_bg_color);
-    let _ = stroke;
 }
 
 /// One pane; returns whether the pointer is over its view.
