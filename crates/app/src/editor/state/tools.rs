@@ -1,0 +1,137 @@
+//! Move, rotate and scale in progress (G, R, S or a drag).
+
+use super::*;
+
+impl EditorState {
+    /// Whether a move, rotate or scale is in progress.
+    pub fn tool_active(&self) -> bool {
+        self.tool.is_some()
+    }
+
+    /// The tool in progress as text for the status bar ("Move X 1.25").
+    pub fn tool_status(&self) -> Option<String> {
+        self.tool.as_ref().map(|t| t.tool.status_text())
+    }
+
+    /// The pivot of the tool in progress (world).
+    pub fn tool_pivot(&self) -> Option<(usize, DVec3)> {
+        self.tool.as_ref().map(|t| (t.pane, t.tool.pivot_world()))
+    }
+
+    /// Starts moving, rotating or scaling the selected nodes in a pane's view plane (G,
+    /// R, S, or a drag). Returns whether a tool started.
+    pub fn begin_tool(
+        &mut self,
+        kind: ToolKind,
+        pane: usize,
+        cursor: DVec2,
+        from_drag: bool,
+    ) -> bool {
+        if self.tool.is_some() {
+            return false;
+        }
+        if self.doc.selected.is_empty() {
+            self.message(MessageLevel::Info, "Select a node to transform first.");
+            return false;
+        }
+        let p = self.panes[pane];
+        let viewport = p.viewport();
+        let Some(tool) = TransformTool::begin(
+            kind,
+            &self.doc.scene,
+            &self.doc.selected,
+            &p.view,
+            &viewport,
+            cursor,
+        ) else {
+            return false;
+        };
+        self.tool = Some(ActiveTool {
+            tool,
+            pane,
+            from_drag,
+            last_cursor: cursor,
+            snapping: false,
+        });
+        self.touch();
+        true
+    }
+
+    /// Whether the tool in progress was started by a drag (the release confirms it).
+    pub fn tool_from_drag(&self) -> bool {
+        self.tool.as_ref().is_some_and(|t| t.from_drag)
+    }
+
+    /// Sets whether Ctrl (snapping) is held while transforming.
+    pub fn set_snapping(&mut self, snapping: bool) {
+        let Some(active) = &mut self.tool else {
+            return;
+        };
+        if active.snapping != snapping {
+            active.snapping = snapping;
+            let cursor = active.last_cursor;
+            self.tool_update(cursor);
+        }
+    }
+
+    /// Moves the tool in progress to a cursor position (pixels of its pane).
+    pub fn tool_update(&mut self, cursor: DVec2) {
+        let Some(active) = &mut self.tool else {
+            return;
+        };
+        active.last_cursor = cursor;
+        let snap = active.snapping.then_some(self.snap);
+        let updates = active.tool.update(cursor, snap);
+        for (node, transform) in updates {
+            // Live: straight into the scene; the undo step is recorded on confirm.
+            let _ = self.doc.scene.set_local_transform(node, transform);
+        }
+        self.touch();
+    }
+
+    /// Confirms the tool in progress as one undo step.
+    pub fn tool_confirm(&mut self) {
+        let Some(active) = self.tool.take() else {
+            return;
+        };
+        let label = match active.tool.kind() {
+            ToolKind::Move => "Move",
+            ToolKind::Rotate => "Rotate",
+            ToolKind::Scale => "Scale",
+        };
+        let originals = active.tool.cancel();
+        let mut finals = Vec::with_capacity(originals.len());
+        for (node, original) in originals {
+            if let Some(now) = self.doc.scene.node(node).map(|n| *n.local_transform()) {
+                let _ = self.doc.scene.set_local_transform(node, original);
+                finals.push((node, original, now));
+            }
+        }
+        self.history.begin_step(label);
+        for (node, before, after) in finals {
+            if before != after {
+                self.apply_edit(
+                    label,
+                    Edit::Transform {
+                        node,
+                        before,
+                        after,
+                    },
+                );
+            }
+        }
+        self.history.end_step();
+        self.touch();
+    }
+
+    /// Cancels the tool in progress: every node returns to where it was.
+    pub fn cancel_tool(&mut self) {
+        let Some(active) = self.tool.take() else {
+            return;
+        };
+        for (node, original) in active.tool.cancel() {
+            let _ = self.doc.scene.set_local_transform(node, original);
+        }
+        self.touch();
+    }
+}
