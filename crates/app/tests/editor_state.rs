@@ -1675,3 +1675,33 @@ fn a_part_moved_towards_the_viewer_stays_inside_every_depth_range() {
             .is_some_and(|p| p.node_path.contains("arm"))
     );
 }
+
+#[test]
+fn hovering_another_pane_does_not_drive_a_tool_and_hover_sees_the_moved_part() {
+    let mut state = editor();
+    let arm = id(&state, "arm");
+    state.set_selection(vec![arm]);
+    let before = *state.doc.scene.node(arm).unwrap().local_transform();
+    let start = centre_pixel(&state, 2, arm);
+    state.hover(2, start);
+    assert!(state.key(Key::Letter('g'), Modifiers::NONE, Some(2)));
+    state.hover(2, start + DVec2::new(40.0, 0.0));
+    let moved = *state.doc.scene.node(arm).unwrap().local_transform();
+    assert_ne!(moved, before);
+    // Pane 0's pixels are another coordinate system: the tool stays where it was.
+    state.hover(0, DVec2::new(5.0, 5.0));
+    assert_eq!(*state.doc.scene.node(arm).unwrap().local_transform(), moved);
+    // Back in the tool's pane the hover pick sees the arm where it is now (its centre
+    // followed the cursor), not where it was.
+    state.hover(2, start + DVec2::new(40.0, 0.0));
+    let hover = state.hover.as_ref().unwrap();
+    assert!(
+        hover
+            .node
+            .as_ref()
+            .is_some_and(|(n, _, _)| state.doc.scene.is_ancestor_or_self(arm, *n)),
+        "the moved arm is under the cursor: {:?}",
+        hover.node
+    );
+    state.key(Key::Escape, Modifiers::NONE, Some(2));
+}

@@ -5,6 +5,11 @@ use super::*;
 impl EditorState {
     /// Updates what lies under the cursor (status bar; hovered triangle in triangle mode).
     pub fn hover(&mut self, pane: usize, pixel: DVec2) {
+        // The tool first, so that the hover below sees the parts where they are now. Only
+        // the tool's own pane moves it: other panes' pixels are another coordinate system.
+        if self.tool.as_ref().is_some_and(|t| t.pane == pane) {
+            self.tool_update(pixel);
+        }
         let Some(ray) = self.ray(pane, pixel) else {
             self.hover = None;
             return;
@@ -34,9 +39,6 @@ impl EditorState {
         });
         if old_triangle != triangle {
             self.touch();
-        }
-        if self.tool.is_some() {
-            self.tool_update(pixel);
         }
     }
 
