@@ -78,9 +78,22 @@ pub struct Cli {
     /// the default scene), and [`run`] prints the default scene's hierarchy.
     #[command(subcommand)]
     pub command: Option<Command>,
-    /// The scene the editor opens (.obj, .gltf, .glb).
-    #[arg(value_name = "FILE")]
+    /// The scene the editor opens (.obj, .gltf, .glb); it must exist, so that a mistyped
+    /// subcommand is an error here rather than a window with an error in it.
+    #[arg(value_name = "FILE", value_parser = existing_file)]
     pub file: Option<PathBuf>,
+}
+
+/// The editor's FILE argument: an existing file.
+fn existing_file(text: &str) -> Result<PathBuf, String> {
+    let path = PathBuf::from(text);
+    if path.is_file() {
+        Ok(path)
+    } else {
+        Err(format!(
+            "no such file, and no subcommand {text:?} (subcommands: info, pick, convert, render)"
+        ))
+    }
 }
 
 /// The subcommands.

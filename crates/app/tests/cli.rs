@@ -939,3 +939,19 @@ fn without_a_display_the_editor_says_so_and_points_at_the_command_line() {
         "{stderr}"
     );
 }
+
+#[test]
+fn the_editor_file_argument_must_exist() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("part.obj");
+    std::fs::write(&file, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    let cli = riss::cli::parse(["riss", file.to_str().unwrap()]).unwrap();
+    assert!(cli.command.is_none());
+    assert_eq!(cli.file.as_deref(), Some(file.as_path()));
+    let missing = dir.path().join("missing.obj");
+    let err = riss::cli::parse(["riss", missing.to_str().unwrap()]).unwrap_err();
+    assert!(err.to_string().contains("no such file"), "{err}");
+    let (code, _, stderr) = binary(&["frobnicate"]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("no subcommand \"frobnicate\""), "{stderr}");
+}
