@@ -202,15 +202,19 @@ fn selection_hover_and_node_highlights_change_only_their_pixels() {
     let mut node = plain.clone();
     node.items[0].selected = true;
     let (with_node, _) = front_view_of_cube(&mut renderer, &node, 128);
-    let [r, _, b, _] = with_node.image.pixel(64, 70);
-    let [r0, _, b0, _] = base.image.pixel(64, 70);
-    assert!(r > r0 && b < b0, "node tint: {r} {b} vs {r0} {b0}");
-    // Its outline: some edge pixel turns orange.
-    let orange = (0..128).any(|x| {
+    // The tint goes towards magenta: more red, less green.
+    let [r, g, _, _] = with_node.image.pixel(64, 70);
+    let [r0, g0, _, _] = base.image.pixel(64, 70);
+    assert!(
+        r > r0 + 10 && g + 10 < g0,
+        "node tint: {r} {g} vs {r0} {g0}"
+    );
+    // Its outline: some edge pixel turns magenta.
+    let magenta = (0..128).any(|x| {
         let [r, g, b, _] = with_node.image.pixel(x, 64);
-        r > 230 && (120..200).contains(&g) && b < 110
+        r > 230 && (120..180).contains(&g) && b > 200
     });
-    assert!(orange, "selected node's edges in the highlight colour");
+    assert!(magenta, "selected node's edges in the highlight colour");
     // Ids do not change with highlights.
     assert_eq!(with_node.picks.ids, base.picks.ids);
 }
