@@ -29,7 +29,7 @@ STEP_TIMEOUT=${STEP_TIMEOUT:-30}
 # split in half both ways, each pane with a header. Measured on the 1400x900 window.
 MENU_H=24
 STATUS_H=25
-PANEL_W=330
+PANEL_W=400
 HEADER_H=24
 INSET=8 # kept away from splitters and pane borders in every region
 

@@ -1000,7 +1000,7 @@ impl eframe::App for RissApp {
         egui::Panel::bottom("riss status").show(ui, |ui| self.status_bar(ui));
         egui::Panel::right("riss panels")
             .resizable(true)
-            .default_size(330.0)
+            .default_size(400.0)
             .show(ui, |ui| {
                 // Both ways: wide values scroll instead of widening the panel (and
                 // shifting the views) whenever the selection changes.
