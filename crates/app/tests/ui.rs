@@ -965,3 +965,48 @@ fn to_pixel(state: &EditorState, pane: usize, world: glam::DVec3) -> glam::DVec2
         .unwrap()
         .truncate()
 }
+
+/// An autosave left by a session that did not end (newer than its file) is offered at
+/// the next start: Recover brings the unsaved scene back, marked modified; Discard
+/// removes the recovery file.
+#[test]
+fn an_autosave_from_a_crashed_session_is_offered_back() {
+    let folder = tempfile::tempdir().unwrap();
+    let recovery = folder.path().join(".untitled.recovery.glb");
+    // What the crashed session had: the default scene with a renamed root.
+    let mut scene = riss::load::load_scene(&riss::load::SceneSource::Default)
+        .unwrap()
+        .scene;
+    let root = scene.roots()[0];
+    scene.rename(root, "unsaved_work").unwrap();
+    std::fs::write(
+        &recovery,
+        riss_scene::persist::gltf::to_glb(&scene).unwrap(),
+    )
+    .unwrap();
+
+    let mut harness = app(folder.path());
+    harness.run();
+    assert!(
+        harness.query_by_label("Recover").is_some(),
+        "the recovery question is shown"
+    );
+    harness.get_by_label("Recover").click();
+    harness.run();
+    let state = &harness.state().state;
+    assert!(
+        has_node_named(state, "unsaved_work"),
+        "the unsaved scene is back"
+    );
+    assert!(state.is_dirty(), "recovered work is not saved yet");
+    assert!(harness.query_by_label("Recover").is_none());
+
+    // The next start offers it again (it is still newer than any file); Discard removes it.
+    drop(harness);
+    let mut harness = app(folder.path());
+    harness.run();
+    harness.get_by_label("Discard").click();
+    harness.run();
+    assert!(!recovery.exists(), "discarded");
+    assert!(!has_node_named(&harness.state().state, "unsaved_work"));
+}
