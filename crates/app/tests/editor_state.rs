@@ -1705,3 +1705,53 @@ fn hovering_another_pane_does_not_drive_a_tool_and_hover_sees_the_moved_part() {
     );
     state.key(Key::Escape, Modifiers::NONE, Some(2));
 }
+
+#[test]
+fn framing_with_linked_views_shows_everything_in_every_orthographic_view() {
+    // A tall, thin part: the top view alone would frame it far tighter than the front
+    // and side views need.
+    let mut scene = riss_scene::Scene::new();
+    let mesh = scene.add_mesh(
+        riss_scene::Mesh::new(
+            "tall",
+            vec![
+                glam::Vec3::new(-0.5, 0.0, -0.5),
+                glam::Vec3::new(0.5, 0.0, -0.5),
+                glam::Vec3::new(0.5, 10.0, 0.5),
+                glam::Vec3::new(-0.5, 10.0, 0.5),
+            ],
+            &[0, 1, 2, 0, 2, 3],
+            None,
+            [0.8, 0.8, 0.8, 1.0],
+        )
+        .unwrap(),
+    );
+    scene
+        .add_node(None, "tall", riss_scene::Transform::IDENTITY, Some(mesh))
+        .unwrap();
+    let mut state = editor();
+    for pane in 0..4 {
+        state.set_pane_size(pane, PANE_SIZE);
+    }
+    state.replace_scene(scene);
+    let bounds = state.doc.scene.visible_world_aabb();
+    for pane in 0..3 {
+        let size = state.panes[pane].size;
+        for corner in bounds.corners() {
+            let p = to_pixel(&state, pane, corner);
+            assert!(
+                p.x >= 0.0 && p.y >= 0.0 && p.x <= size.x && p.y <= size.y,
+                "pane {pane}: corner {corner} at pixel {p} outside {size}"
+            );
+        }
+    }
+    // Home in the top view keeps the front and side views whole, too.
+    state.frame_all(2);
+    for pane in 0..3 {
+        let size = state.panes[pane].size;
+        for corner in bounds.corners() {
+            let p = to_pixel(&state, pane, corner);
+            assert!(p.x >= 0.0 && p.y >= 0.0 && p.x <= size.x && p.y <= size.y);
+        }
+    }
+}

@@ -165,6 +165,28 @@ impl EditorState {
             }
             p.view = view;
         }
+        if self.linked_views && kind.is_orthographic() {
+            // Linked views share one scale: the one at which `bounds` fits every linked
+            // view, so that framing in one view does not crop the others.
+            let scale = self
+                .panes
+                .iter()
+                .filter(|other| other.view.kind.is_orthographic())
+                .map(|other| {
+                    let (w, h) = (other.size.x as u32, other.size.y as u32);
+                    ViewState::framed(other.view.kind, bounds, w, h)
+                        .units_per_pixel(&other.viewport())
+                })
+                .fold(0.0, f64::max);
+            let p = &mut self.panes[pane];
+            let height = scale * p.viewport().height;
+            if let Projection::Orthographic { height: h, .. } = &mut p.view.camera.projection
+                && height > 0.0
+                && height.is_finite()
+            {
+                *h = height;
+            }
+        }
         self.after_navigation(pane);
     }
 
