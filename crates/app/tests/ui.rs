@@ -1010,3 +1010,44 @@ fn an_autosave_from_a_crashed_session_is_offered_back() {
     assert!(!recovery.exists(), "discarded");
     assert!(!has_node_named(&harness.state().state, "unsaved_work"));
 }
+
+/// A move started with G in one view keeps following the cursor when it crosses into
+/// another view (in the first view's plane), and Esc puts everything back.
+#[test]
+fn a_key_started_move_follows_the_cursor_across_views() {
+    let folder = tempfile::tempdir().unwrap();
+    let mut harness = app(folder.path());
+    harness.run();
+    let views = view_rects(&harness);
+    let root = harness.state().state.doc.scene.roots()[0];
+    harness.state_mut().state.set_selection(vec![root]);
+    let translation = |h: &Harness<'_, RissApp>| {
+        h.state()
+            .state
+            .doc
+            .scene
+            .node(root)
+            .unwrap()
+            .local_transform()
+            .translation
+    };
+    let before = translation(&harness);
+    // Start in the top view (bottom left), then go up into the front view above it.
+    harness.hover_at(views[2].center());
+    harness.run();
+    harness.key_press(egui::Key::G);
+    harness.run();
+    assert!(harness.state().state.tool_active());
+    harness.hover_at(views[0].center());
+    harness.run();
+    let moved = translation(&harness);
+    // Up on the screen in the top view is -Z.
+    assert!(
+        moved.z < before.z - 0.1 && (moved.y - before.y).abs() < 1e-12,
+        "{before} -> {moved}"
+    );
+    harness.key_press(egui::Key::Escape);
+    harness.run();
+    assert_eq!(translation(&harness), before);
+    assert!(!harness.state().state.tool_active());
+}

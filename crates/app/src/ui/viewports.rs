@@ -27,6 +27,7 @@ pub struct ViewArea {
     pub split_y: f32,
     drag: Option<PaneDrag>,
     last_hover: Option<(usize, DVec2)>,
+    last_tool_pointer: Option<egui::Pos2>,
 }
 
 impl Default for ViewArea {
@@ -36,6 +37,7 @@ impl Default for ViewArea {
             split_y: 0.5,
             drag: None,
             last_hover: None,
+            last_tool_pointer: None,
         }
     }
 }
@@ -150,6 +152,21 @@ pub fn show(
     }
     if !hovered_any && area_state.last_hover.take().is_some() && area_state.drag.is_none() {
         state.hover_none();
+    }
+    // A tool started in one pane follows the cursor over the rest of the window too, in
+    // its own pane's pixels (beyond its edges).
+    let pointer = ui.input(|i| i.pointer.hover_pos());
+    if let Some((tool_pane, _)) = state.tool_pivot()
+        && let Some(Some(rect)) = rects.get(tool_pane)
+        && let Some(pos) = pointer
+        && area_state.last_tool_pointer != Some(pos)
+    {
+        area_state.last_tool_pointer = Some(pos);
+        let view_origin = rect.min + egui::vec2(0.0, HEADER_HEIGHT);
+        let inside = egui::Rect::from_min_max(view_origin, rect.max).contains(pos);
+        if !inside && area_state.drag.is_none() {
+            state.tool_update(to_dvec(pos, view_origin));
+        }
     }
 }
 
