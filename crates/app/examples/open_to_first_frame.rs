@@ -1,6 +1,7 @@
 //! Measures what opening a file in the editor costs, stage by stage: the background load
-//! (read, parse, scene and BVHs: off the UI thread), then the mesh upload and the first
-//! four-view render (on the UI thread, in the editor's first frame after the load).
+//! (read, parse, scene and BVHs, view edges: off the UI thread), then the mesh upload and
+//! the first four-view render (on the UI thread, in the editor's first frame after the
+//! load).
 //!
 //! `cargo run --release -p riss --example open_to_first_frame -- FILE.obj`
 
@@ -25,8 +26,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let mut renderer = Renderer::new_headless()?;
     let state = EditorState::new(loaded.scene);
+    let mut edges = loaded.edges.into_iter().collect();
     let started = Instant::now();
-    let gpu = GpuScene::upload(&renderer, &state.doc.scene)?;
+    let mut gpu = GpuScene::default();
+    gpu.sync_with_edges(&renderer, &state.doc.scene, &mut edges)?;
     renderer.wait_idle()?;
     let upload = started.elapsed();
     let list = build_draw_list(&state.doc.scene, &gpu, &Highlights::default());
@@ -40,7 +43,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     renderer.wait_idle()?;
     let render = started.elapsed();
     println!(
-        "UI thread: upload (edges + buffers) {:.3} s, first render of 4 views {:.3} s on {}",
+        "UI thread: upload (buffers; edges came from the loader) {:.3} s, first render of 4 views {:.3} s on {}",
         upload.as_secs_f64(),
         render.as_secs_f64(),
         renderer

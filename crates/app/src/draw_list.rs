@@ -7,10 +7,13 @@
 //! pick id ([`NodeId::index`]), so that the select buffer's `[node + 1, triangle]` names
 //! the node ([`node_for_pick`]) and the triangle in the node's mesh.
 
+use std::collections::HashMap;
 use std::sync::Arc;
 
 use glam::DVec3;
-use riss_render::{DrawItem, DrawList, GpuMesh, MeshData, RenderError, Renderer, TriangleBits};
+use riss_render::{
+    DrawItem, DrawList, GpuMesh, MeshData, MeshEdges, RenderError, Renderer, TriangleBits,
+};
 use riss_scene::selection::TriangleSelection;
 use riss_scene::{MeshId, NodeId, Scene};
 
@@ -31,16 +34,31 @@ impl GpuScene {
 
     /// Uploads the meshes added since the last call (meshes are never changed in place).
     pub fn sync(&mut self, renderer: &Renderer, scene: &Scene) -> Result<(), RenderError> {
+        self.sync_with_edges(renderer, scene, &mut HashMap::new())
+    }
+
+    /// [`GpuScene::sync`] using edges extracted beforehand where `edges` has them (taken
+    /// out of the map as they are used).
+    pub fn sync_with_edges(
+        &mut self,
+        renderer: &Renderer,
+        scene: &Scene,
+        edges: &mut HashMap<MeshId, MeshEdges>,
+    ) -> Result<(), RenderError> {
         for (id, mesh) in scene.meshes() {
             let index = id.index() as usize;
             if self.meshes.get(index).is_some_and(Option::is_some) {
                 continue;
             }
-            let uploaded = renderer.upload_mesh(&MeshData {
+            let data = MeshData {
                 positions: mesh.positions(),
                 triangles: mesh.triangles(),
                 normals: mesh.normals(),
-            })?;
+            };
+            let uploaded = match edges.remove(&id) {
+                Some(edges) => renderer.upload_mesh_with_edges(&data, &edges)?,
+                None => renderer.upload_mesh(&data)?,
+            };
             if self.meshes.len() <= index {
                 self.meshes.resize(index + 1, None);
             }

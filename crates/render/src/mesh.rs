@@ -197,6 +197,7 @@ pub(crate) fn upload(
     device: &wgpu::Device,
     renderer: u64,
     data: &MeshData<'_>,
+    edges: Option<&MeshEdges>,
 ) -> Result<GpuMesh, RenderError> {
     let vertex_count = data.positions.len();
     if vertex_count > u32::MAX as usize || data.triangles.len() > (u32::MAX / 3) as usize {
@@ -243,7 +244,27 @@ pub(crate) fn upload(
             }
         })
         .collect();
-    let edges = extract_edges(data.positions, data.triangles, DEFAULT_CREASE_ANGLE);
+    let extracted;
+    let edges = match edges {
+        Some(edges) => {
+            if let Some(bad) = edges
+                .feature
+                .iter()
+                .chain(&edges.all)
+                .flatten()
+                .find(|&&i| i as usize >= vertex_count)
+            {
+                return Err(RenderError::InvalidMesh(format!(
+                    "an edge uses vertex {bad}, but there are {vertex_count} vertices"
+                )));
+            }
+            edges
+        }
+        None => {
+            extracted = extract_edges(data.positions, data.triangles, DEFAULT_CREASE_ANGLE);
+            &extracted
+        }
+    };
     let local_aabb = Aabb::from_points(
         data.triangles
             .iter()

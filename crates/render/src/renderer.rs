@@ -12,8 +12,8 @@ use crate::gpu::{
 };
 use crate::image::{Frame, PickImage, RenderedView, RgbaImage};
 use crate::{
-    DrawList, GpuMesh, MeshData, Overlays, PixelRect, RenderError, RenderMode, Shading, View,
-    grid_spacing, shaders,
+    DrawList, GpuMesh, MeshData, MeshEdges, Overlays, PixelRect, RenderError, RenderMode, Shading,
+    View, grid_spacing, shaders,
 };
 
 /// The format of the select buffer: `[node + 1, triangle]` per pixel.
@@ -444,7 +444,23 @@ impl Renderer {
     /// handle is shared by every item and view that draws it.
     pub fn upload_mesh(&self, mesh: &MeshData<'_>) -> Result<GpuMesh, RenderError> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let result = crate::mesh::upload(&self.device, self.id, mesh);
+        let result = crate::mesh::upload(&self.device, self.id, mesh, None);
+        if let Some(error) = block_on(scope.pop()) {
+            return Err(RenderError::Gpu(error.to_string()));
+        }
+        result
+    }
+
+    /// [`Renderer::upload_mesh`] with edges extracted beforehand
+    /// ([`crate::extract_edges`], e.g. on a loader thread, since extraction is most of an
+    /// upload's time). Edges naming a vertex the mesh lacks are an error.
+    pub fn upload_mesh_with_edges(
+        &self,
+        mesh: &MeshData<'_>,
+        edges: &MeshEdges,
+    ) -> Result<GpuMesh, RenderError> {
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let result = crate::mesh::upload(&self.device, self.id, mesh, Some(edges));
         if let Some(error) = block_on(scope.pop()) {
             return Err(RenderError::Gpu(error.to_string()));
         }

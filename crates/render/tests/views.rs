@@ -609,3 +609,27 @@ fn orthographic_camera_with_a_negative_near_plane_still_draws() {
     let frame = renderer.render_offscreen(&list, &[view], 64, 64).unwrap();
     assert!(frame.pick(32, 32).is_some());
 }
+
+#[test]
+fn edges_extracted_beforehand_upload_the_same_mesh_and_bad_ones_are_refused() {
+    let renderer = renderer();
+    let positions = [Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::new(1.0, 1.0, 0.5)];
+    let triangles = [[0, 1, 2], [1, 3, 2]];
+    let data = riss_render::MeshData {
+        positions: &positions,
+        triangles: &triangles,
+        normals: None,
+    };
+    let edges =
+        riss_render::extract_edges(&positions, &triangles, riss_render::DEFAULT_CREASE_ANGLE);
+    let direct = renderer.upload_mesh(&data).unwrap();
+    let given = renderer.upload_mesh_with_edges(&data, &edges).unwrap();
+    assert_eq!(given.edge_count(), direct.edge_count());
+    assert_eq!(given.feature_edge_count(), direct.feature_edge_count());
+    assert_eq!(given.edge_count() as usize, edges.all.len());
+
+    let mut bad = edges.clone();
+    bad.all.push([0, 9]);
+    let error = renderer.upload_mesh_with_edges(&data, &bad).unwrap_err();
+    assert!(error.to_string().contains("vertex 9"), "{error}");
+}

@@ -84,6 +84,8 @@ pub struct LoadedDocument {
     pub path: PathBuf,
     /// The scene graph, with world boxes and BVHs built.
     pub scene: Scene,
+    /// Each mesh's edges for the views, extracted on the loader thread.
+    pub edges: Vec<(riss_scene::MeshId, riss_render::MeshEdges)>,
     /// The file as it was read, for the changed-on-disk check when saving over it;
     /// `None` if it was deleted right after the read.
     pub stamp: Option<FileStamp>,
@@ -93,7 +95,7 @@ pub struct LoadedDocument {
     pub read_time: Duration,
     /// Time to parse it into an imported scene.
     pub parse_time: Duration,
-    /// Time of [`Scene::from_imported`] (BVHs included).
+    /// Time of [`Scene::from_imported`] (BVHs included) and of the edge extraction.
     pub build_time: Duration,
 }
 
@@ -465,11 +467,25 @@ fn load_document(
         };
         LoadFailure::new(path, error.to_string())
     })?;
+    // The views' edges too: extraction is most of a mesh upload, which otherwise runs on
+    // the UI thread in the first frame after the load.
+    let edges = scene
+        .meshes()
+        .map(|(id, mesh)| {
+            let edges = riss_render::extract_edges(
+                mesh.positions(),
+                mesh.triangles(),
+                riss_render::DEFAULT_CREASE_ANGLE,
+            );
+            (id, edges)
+        })
+        .collect();
     let build_time = start.elapsed();
 
     Ok(LoadedDocument {
         path: path.to_path_buf(),
         scene,
+        edges,
         stamp,
         warnings,
         read_time,
@@ -963,6 +979,19 @@ mod tests {
             "same hierarchy as import_file"
         );
         assert!(document.warnings.is_empty());
+        // The views' edges come along, one set per mesh, as the renderer would extract
+        // them.
+        assert_eq!(document.edges.len(), document.scene.meshes().count());
+        for (id, edges) in &document.edges {
+            let mesh = document.scene.mesh(*id).unwrap();
+            let expected = riss_render::extract_edges(
+                mesh.positions(),
+                mesh.triangles(),
+                riss_render::DEFAULT_CREASE_ANGLE,
+            );
+            assert_eq!(edges, &expected);
+            assert!(!edges.all.is_empty());
+        }
     }
 
     #[test]

@@ -228,6 +228,15 @@ impl RissApp {
                     Ok(doc) => {
                         let triangles = doc.scene.stats().instanced_triangles;
                         let took = doc.read_time + doc.parse_time + doc.build_time;
+                        if let Some(render_state) = &self.render_state
+                            && let Some(resources) = render_state
+                                .renderer
+                                .write()
+                                .callback_resources
+                                .get_mut::<ViewResources>()
+                        {
+                            resources.set_pending_edges(doc.edges);
+                        }
                         self.state.replace_scene(doc.scene);
                         self.file = Some(doc.path.clone());
                         self.stamp = doc.stamp;

@@ -3,10 +3,11 @@
 //! A pane is drawn again only when its key (editor revision, size) changed, so hovering
 //! and panel work cost one copy per view, not a render.
 
+use std::collections::HashMap;
 use std::sync::Arc;
 
-use riss_render::{Blitter, DrawList, RenderError, Renderer, Target, View};
-use riss_scene::Scene;
+use riss_render::{Blitter, DrawList, MeshEdges, RenderError, Renderer, Target, View};
+use riss_scene::{MeshId, Scene};
 
 use crate::draw_list::GpuScene;
 
@@ -40,6 +41,7 @@ pub struct ViewResources {
     scene: GpuScene,
     scene_generation: u64,
     panes: [Option<PaneTarget>; 4],
+    pending_edges: HashMap<MeshId, MeshEdges>,
     /// The last rendering error (shown in the window).
     pub last_error: Option<String>,
 }
@@ -71,8 +73,14 @@ impl ViewResources {
             scene: GpuScene::default(),
             scene_generation: 0,
             panes: [None, None, None, None],
+            pending_edges: HashMap::new(),
             last_error: None,
         })
+    }
+
+    /// Edges the loader extracted for the next document's meshes (used by its upload).
+    pub fn set_pending_edges(&mut self, edges: impl IntoIterator<Item = (MeshId, MeshEdges)>) {
+        self.pending_edges = edges.into_iter().collect();
     }
 
     /// Uploads the scene's meshes when the document changed (or new meshes appeared).
@@ -84,7 +92,11 @@ impl ViewResources {
                 pane.drawn_key = None;
             }
         }
-        self.scene.sync(&self.renderer, scene)
+        let result = self
+            .scene
+            .sync_with_edges(&self.renderer, scene, &mut self.pending_edges);
+        self.pending_edges.clear();
+        result
     }
 
     /// The uploaded meshes (to build draw lists with).
