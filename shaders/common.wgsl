@@ -40,6 +40,17 @@ struct ViewRecord {
     // x: mode (0 shaded, 1 wireframe, 2 x-ray); y: shading (0 smooth, 1 flat);
     // z: bit 0 orthographic; w: bit 0 grid lines.
     flags: vec4<u32>,
+    // Perspective floor grid (the world plane y = 0): the pixel's view ray is
+    // forward + ndc.x * right + ndc.y * up (world directions, the half-field tangents
+    // folded in); w of right and up: minor and major spacing.
+    floor_right: vec4<f32>,
+    floor_up: vec4<f32>,
+    // xyz: view direction; w: distance at which the grid has faded out (0: no floor).
+    floor_forward: vec4<f32>,
+    // The eye: x and z modulo the major spacing (exact far from the origin), y its height.
+    floor_eye: vec4<f32>,
+    // The eye unreduced (for the axes, which only show near the origin).
+    floor_eye_exact: vec4<f32>,
 };
 
 struct DrawRecord {

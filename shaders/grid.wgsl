@@ -42,6 +42,44 @@ fn axis_coverage(axis: vec4<f32>, coordinate: vec2<f32>, pixel: f32) -> f32 {
     return clamp(1.5 - distance, 0.0, 1.0);
 }
 
+// The floor of a perspective view: the world plane y = 0 under (or over) the eye, with
+// lines antialiased by their screen-space derivatives and faded with distance, and the X
+// (red) and Z (blue) axes on it.
+fn floor_color(ndc: vec2<f32>) -> vec4<f32> {
+    let direction = view.floor_forward.xyz + ndc.x * view.floor_right.xyz
+        + ndc.y * view.floor_up.xyz;
+    let height = view.floor_eye.y;
+    // Where the ray meets the floor (t along the unnormalised direction); rays that never
+    // do get a far-away t that fades to nothing. Derivatives need uniform control flow, so
+    // every pixel computes them.
+    let hits = direction.y * height < 0.0;
+    let t = select(1e9, -height / direction.y, hits);
+    let reduced = view.floor_eye.xz + t * direction.xz;
+    let exact = view.floor_eye_exact.xz + t * direction.xz;
+    let width = max(fwidth(reduced), vec2<f32>(1e-9));
+    let distance = t * length(direction);
+    let fade = clamp(1.0 - distance / view.floor_forward.w, 0.0, 1.0);
+    var minor = line_coverage(reduced, view.floor_right.w, width);
+    var major = line_coverage(reduced, view.floor_up.w, width);
+    // Lines closer together than a few pixels turn into noise: fade them out.
+    minor *= clamp(view.floor_right.w / max(width.x, width.y) / 4.0 - 1.0, 0.0, 1.0);
+    major *= clamp(view.floor_up.w / max(width.x, width.y) / 4.0 - 1.0, 0.0, 1.0);
+    var color = vec4<f32>(GRID_MINOR, minor);
+    if major > 0.0 {
+        color = vec4<f32>(mix(GRID_MINOR, GRID_MAJOR, major), max(minor, major));
+    }
+    let axis_width = max(fwidth(exact), vec2<f32>(1e-9));
+    let x = clamp(1.5 - abs(exact.y) / axis_width.y, 0.0, 1.0);
+    let z = clamp(1.5 - abs(exact.x) / axis_width.x, 0.0, 1.0);
+    if x > 0.0 {
+        color = vec4<f32>(mix(color.rgb, AXIS_X, x), max(color.a, x));
+    }
+    if z > 0.0 {
+        color = vec4<f32>(mix(color.rgb, AXIS_Z, z), max(color.a, z));
+    }
+    return vec4<f32>(color.rgb, select(0.0, color.a * fade, hits));
+}
+
 @fragment
 fn fs_grid(in: GridVarying) -> Targets {
     // NDC of the pixel centre, from its window position (no derivatives needed).
@@ -49,6 +87,13 @@ fn fs_grid(in: GridVarying) -> Targets {
         2.0 * (in.position.x - view.rect.x) / view.rect.z - 1.0,
         1.0 - 2.0 * (in.position.y - view.rect.y) / view.rect.w,
     );
+    if (view.flags.z & VIEW_ORTHOGRAPHIC) == 0u {
+        let floor = floor_color(ndc);
+        if floor.a <= 0.0 {
+            discard;
+        }
+        return color_only(floor);
+    }
     let fine = view.grid_fine.xy + ndc * view.grid_fine.zw;
     let coarse = view.grid_coarse.xy + ndc * view.grid_fine.zw;
     // World units per pixel.

@@ -27,6 +27,11 @@ pub(crate) struct ViewRecord {
     pub axis_z: [f32; 4],
     pub params: [f32; 4],
     pub flags: [u32; 4],
+    pub floor_right: [f32; 4],
+    pub floor_up: [f32; 4],
+    pub floor_forward: [f32; 4],
+    pub floor_eye: [f32; 4],
+    pub floor_eye_exact: [f32; 4],
 }
 
 /// Per view and draw item (`DrawRecord` in WGSL).
@@ -71,7 +76,7 @@ pub(crate) const NONE: u32 = u32::MAX;
 pub(crate) const VIEW_ORTHOGRAPHIC: u32 = 1;
 
 const _: () = assert!(size_of::<FrameUniform>() == 16);
-const _: () = assert!(size_of::<ViewRecord>() == 160);
+const _: () = assert!(size_of::<ViewRecord>() == 240);
 const _: () = assert!(size_of::<DrawRecord>() == 256);
 /// Records are bound at offsets that are multiples of this (and of the device's
 /// alignment).

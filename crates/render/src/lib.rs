@@ -13,7 +13,9 @@
 //!   depth bias; wireframe (all edges) and x-ray (see-through) modes;
 //! - for orthographic views, a grid on the view plane through the origin whose spacing
 //!   follows the zoom ([`grid_spacing`]) and the world axes (X red, Y green, Z blue);
-//!   an axis triad in the lower-left corner of every view;
+//!   for perspective views, a floor grid on the world plane y = 0 with the X and Z axes,
+//!   spaced for the focus distance and fading towards the horizon; an axis triad in the
+//!   lower-left corner of every view;
 //! - highlights: the selected node (tint, edges in the highlight colour), selected
 //!   triangles (a bit set indexed by the fragment's primitive index), the hovered
 //!   triangle, a cross at the last picked point;

@@ -842,7 +842,7 @@ impl Renderer {
             plan.push(PlannedView {
                 rect: r,
                 mode: view.mode,
-                grid: view.camera.is_orthographic() && (view.overlays.grid || view.overlays.axes),
+                grid: view.overlays.grid || view.overlays.axes,
                 draws,
                 overlay: start..end,
             });
@@ -1114,6 +1114,11 @@ fn view_record(view: &View, m: &ViewMatrices) -> ViewRecord {
         axis_y: [0.0; 4],
         axis_z: [0.0; 4],
         params: [1.0, 0.0, 0.0, 0.0],
+        floor_right: [0.0; 4],
+        floor_up: [0.0; 4],
+        floor_forward: [0.0; 4],
+        floor_eye: [0.0; 4],
+        floor_eye_exact: [0.0; 4],
         flags: [
             match view.mode {
                 RenderMode::Shaded => 0,
@@ -1132,6 +1137,35 @@ fn view_record(view: &View, m: &ViewMatrices) -> ViewRecord {
             u32::from(view.overlays.grid),
         ],
     };
+    if let Projection::Perspective { fovy, .. } = view.camera.projection
+        && view.overlays.grid
+    {
+        // The floor grid: spacing from the scale at the focus distance (the camera
+        // centre), fading out at twenty times that distance.
+        let focus = view.camera.eye.distance(view.camera.center).max(1e-9);
+        let tan_y = (fovy * 0.5).tan();
+        let pixels_per_unit = f64::from(r.height) / (2.0 * focus * tan_y);
+        if let Some(spacing) = grid_spacing(pixels_per_unit) {
+            let right = m.view_from_world.row(0).truncate();
+            let up = m.view_from_world.row(1).truncate();
+            let forward = -m.view_from_world.row(2).truncate();
+            let eye = view.camera.eye;
+            let f = |v: DVec3, w: f64| [v.x as f32, v.y as f32, v.z as f32, w as f32];
+            record.floor_right = f(right * tan_y * m.aspect, spacing.minor);
+            record.floor_up = f(up * tan_y, spacing.major);
+            record.floor_forward = f(forward, focus * 20.0);
+            record.floor_eye = f(
+                DVec3::new(
+                    eye.x.rem_euclid(spacing.major),
+                    eye.y,
+                    eye.z.rem_euclid(spacing.major),
+                ),
+                0.0,
+            );
+            record.floor_eye_exact = f(eye, 0.0);
+            record.params = [GRID_DEPTH as f32, pixels_per_unit as f32, 0.0, 0.0];
+        }
+    }
     if let Projection::Orthographic { height, .. } = view.camera.projection {
         let half_height = height * 0.5;
         let half_width = half_height * m.aspect;

@@ -576,9 +576,10 @@ fn a_renderer_on_an_existing_device_with_a_bgra_unorm_target_looks_the_same() {
     };
     let a = frame(&mut headless);
     let b = frame(&mut shared);
-    // Alpha blending happens in sRGB space on the Unorm target: a few levels apart.
+    // Alpha blending happens in sRGB space on the Unorm target: a few levels apart, more
+    // on the faint, blended lines of the perspective floor grid (about 1.6 % of pixels).
     let diff = a.image.diff(&b.image, 6).unwrap();
-    assert!(diff.differing_fraction < 0.01, "{diff:?}");
+    assert!(diff.differing_fraction < 0.03, "{diff:?}");
     assert_eq!(a.picks.ids, b.picks.ids);
 
     // A device without the primitive index is refused with a clear message.
@@ -632,4 +633,51 @@ fn edges_extracted_beforehand_upload_the_same_mesh_and_bad_ones_are_refused() {
     bad.all.push([0, 9]);
     let error = renderer.upload_mesh_with_edges(&data, &bad).unwrap_err();
     assert!(error.to_string().contains("vertex 9"), "{error}");
+}
+
+#[test]
+fn a_perspective_view_draws_a_floor_grid_below_the_horizon_only() {
+    let mut renderer = renderer();
+    let camera = riss_math::Camera {
+        eye: DVec3::new(0.0, 3.0, 8.0),
+        center: DVec3::new(0.0, 3.0, 0.0),
+        up: DVec3::Y,
+        projection: Projection::Perspective {
+            fovy: 60f64.to_radians(),
+            near: 0.1,
+            far: 100.0,
+        },
+    };
+    let list = DrawList {
+        items: Vec::new(),
+        picked_point: None,
+    };
+    let mut view = View::new(camera, PixelRect::full(160, 120));
+    view.overlays.triad = false;
+    view.overlays.border = false;
+    let with_grid = renderer
+        .render_offscreen(&list, std::slice::from_ref(&view), 160, 120)
+        .unwrap();
+    view.overlays.grid = false;
+    view.overlays.axes = false;
+    let without = renderer
+        .render_offscreen(&list, std::slice::from_ref(&view), 160, 120)
+        .unwrap();
+    // The eye looks level from y = 3: the horizon is the middle row. Above it nothing
+    // changes; below it the floor's lines do.
+    let changed = |rows: std::ops::Range<u32>| {
+        rows.flat_map(|y| (0..160).map(move |x| (x, y)))
+            .filter(|&(x, y)| with_grid.image.pixel(x, y) != without.image.pixel(x, y))
+            .count()
+    };
+    assert_eq!(changed(0..58), 0, "nothing above the horizon");
+    assert!(changed(70..120) > 500, "floor lines below the horizon");
+    // The X axis (z = 0) crosses below the horizon in red somewhere in the lower half.
+    let red = (62..120).any(|y| {
+        (0..160).any(|x| {
+            let [r, g, b, _] = with_grid.image.pixel(x, y);
+            r > g + 60 && r > b + 60
+        })
+    });
+    assert!(red, "the X axis on the floor");
 }
