@@ -9,7 +9,7 @@
 //! What is drawn, per view:
 //! - depth-tested triangles lit by a headlight (smooth or flat), back faces visible and
 //!   tinted (mirrored items flip their winding and are handled), feature edges (boundary,
-//!   creases over 30 degrees) drawn over them as lines, the triangles pushed back by a
+//!   creases over 60 degrees) drawn over them as lines, the triangles pushed back by a
 //!   depth bias; wireframe (all edges) and x-ray (see-through) modes;
 //! - for orthographic views, a grid on the view plane through the origin whose spacing
 //!   follows the zoom ([`grid_spacing`]) and the world axes (X red, Y green, Z blue);

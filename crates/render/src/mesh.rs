@@ -20,8 +20,10 @@ use riss_math::Aabb;
 use crate::RenderError;
 use crate::gpu::Vertex;
 
-/// The crease angle riss uses: edges whose faces meet at more than 30 degrees are drawn.
-pub const DEFAULT_CREASE_ANGLE: f32 = std::f32::consts::PI / 6.0;
+/// The crease angle riss uses: edges whose faces meet at more than 60 degrees are drawn.
+/// Machined parts (90 degree edges) keep their outlines; scanned surfaces, whose noise
+/// folds at 30 to 60 degrees everywhere, do not turn into black speckle.
+pub const DEFAULT_CREASE_ANGLE: f32 = std::f32::consts::PI / 3.0;
 
 /// Mesh data in local coordinates, as the app hands it to [`crate::Renderer::upload_mesh`].
 #[derive(Debug, Clone, Copy)]
@@ -369,7 +371,7 @@ mod tests {
 
     #[test]
     fn a_shallow_fold_is_not_a_crease_and_a_steep_one_is() {
-        for (degrees, expect_crease) in [(20.0f32, false), (40.0, true)] {
+        for (degrees, expect_crease) in [(50.0f32, false), (70.0, true)] {
             let angle = degrees.to_radians();
             let positions = vec![
                 Vec3::new(0.0, 0.0, 0.0),
