@@ -13,7 +13,7 @@ use std::sync::mpsc::{self, Receiver, TryRecvError};
 use std::time::{Duration, Instant};
 
 use riss_scene::Scene;
-use riss_scene::import::{ImportError, ImportWarning, ImportedScene};
+use riss_scene::import::{Format, ImportError, ImportWarning};
 use riss_scene::persist::autosave::{
     AutosaveStatus, Autosaver, RecoveryOffer, check_recovery, recovery_path,
 };
@@ -351,28 +351,6 @@ impl Drop for LoadJob {
     }
 }
 
-/// Which importer a file needs, told by its extension as [`riss_scene::import::import_file`]
-/// does.
-#[derive(Debug, Clone, Copy)]
-enum Format {
-    Obj,
-    Gltf,
-}
-
-fn format_of(path: &Path) -> Result<Format, ImportError> {
-    let extension = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    match extension.as_deref() {
-        Some("obj") => Ok(Format::Obj),
-        Some("gltf") | Some("glb") => Ok(Format::Gltf),
-        _ => Err(ImportError::UnsupportedFormat {
-            path: path.to_path_buf(),
-        }),
-    }
-}
-
 /// The worker's whole job: read, parse, build, checking the cancel flag between steps.
 fn load_document(
     path: &Path,
@@ -380,7 +358,7 @@ fn load_document(
     options: &ReadOptions,
 ) -> Result<LoadedDocument, LoadFailure> {
     // Refuse an unsupported file before reading it all.
-    let format = format_of(path).map_err(|e| LoadFailure::import(path, &e))?;
+    let format = Format::of(path).map_err(|e| LoadFailure::import(path, &e))?;
     let io = |source: std::io::Error| {
         LoadFailure::import(
             path,
@@ -450,7 +428,8 @@ fn load_document(
     }
     shared.set_stage(LoadStage::Parsing);
     let start = Instant::now();
-    let imported = import_bytes(path, format, &bytes).map_err(|e| LoadFailure::import(path, &e))?;
+    let imported = riss_scene::import::import_bytes(path, format, &bytes)
+        .map_err(|e| LoadFailure::import(path, &e))?;
     drop(bytes);
     let parse_time = start.elapsed();
     let warnings = imported.warnings.clone();
@@ -492,19 +471,6 @@ fn load_document(
         parse_time,
         build_time,
     })
-}
-
-/// Parses file content already in memory, resolving material libraries and external
-/// buffers in the file's folder exactly as [`riss_scene::import::import_file`] does.
-fn import_bytes(path: &Path, format: Format, bytes: &[u8]) -> Result<ImportedScene, ImportError> {
-    let folder = match path.parent() {
-        Some(parent) if !parent.as_os_str().is_empty() => parent,
-        _ => Path::new("."),
-    };
-    match format {
-        Format::Obj => riss_scene::import::obj::import_obj_bytes(path, bytes, Some(folder)),
-        Format::Gltf => riss_scene::import::gltf::import_gltf_bytes(path, bytes, Some(folder)),
-    }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -786,11 +752,7 @@ pub fn save_glb(
     expected_stamp: Option<&FileStamp>,
     overwrite_changed: bool,
 ) -> Result<Option<FileStamp>, Error> {
-    let extension = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    if !matches!(extension.as_deref(), Some("glb") | Some("gltf")) {
+    if !saves_everything(path) {
         return Err(PersistError::UnsupportedFormat {
             path: path.to_path_buf(),
         }
@@ -818,17 +780,17 @@ pub fn suggested_save_path(opened: Option<&Path>) -> PathBuf {
     match opened {
         None => PathBuf::from("untitled.glb"),
         Some(path) if path.file_name().is_none() => PathBuf::from("untitled.glb"),
-        Some(path) => {
-            let extension = path
-                .extension()
-                .and_then(|e| e.to_str())
-                .map(str::to_ascii_lowercase);
-            match extension.as_deref() {
-                Some("glb") | Some("gltf") => path.to_path_buf(),
-                _ => path.with_extension("glb"),
-            }
-        }
+        Some(path) if saves_everything(path) => path.to_path_buf(),
+        Some(path) => path.with_extension("glb"),
     }
+}
+
+/// Whether a file of this name keeps the whole document (hierarchy, exact transforms,
+/// visibility): `.glb` and `.gltf`, case-insensitive. Only such files are saved over.
+pub fn saves_everything(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("glb") || e.eq_ignore_ascii_case("gltf"))
 }
 
 // ---------------------------------------------------------------------------------------

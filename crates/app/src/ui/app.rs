@@ -13,7 +13,7 @@ use riss_scene::persist::{FileStamp, PersistError};
 use crate::draw_list::{Highlights, build_draw_list};
 use crate::editor::files::{
     AUTOSAVE_INTERVAL, AutosaveSession, EditorSettings, LoadJob, LoadPoll, LoadProgress,
-    ViewSettings, export_obj, recovery_offer, save_glb, suggested_save_path,
+    ViewSettings, export_obj, recovery_offer, save_glb, saves_everything, suggested_save_path,
 };
 use crate::editor::state::{
     DragTool, EditorState, Key, Message, MessageLevel, Modifiers, SelectionMode,
@@ -304,11 +304,7 @@ impl RissApp {
     /// Saves to the open file (a .glb or .gltf); other files and the default scene ask
     /// for a name first.
     pub fn save(&mut self) {
-        let target = self.file.clone().filter(|p| {
-            p.extension()
-                .and_then(|e| e.to_str())
-                .is_some_and(|e| e.eq_ignore_ascii_case("glb") || e.eq_ignore_ascii_case("gltf"))
-        });
+        let target = self.file.clone().filter(|p| saves_everything(p));
         match target {
             Some(path) => self.save_to(&path, false),
             None => self.save_as_dialog(),

@@ -71,10 +71,7 @@ pub fn import_gltf(path: &Path) -> Result<ImportedScene, ImportError> {
         path: path.to_path_buf(),
         source,
     })?;
-    let base_dir = match path.parent() {
-        Some(parent) if !parent.as_os_str().is_empty() => parent,
-        _ => Path::new("."),
-    };
+    let base_dir = super::folder_of(path);
     import_gltf_bytes(path, &bytes, Some(base_dir))
 }
 

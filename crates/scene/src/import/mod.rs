@@ -119,18 +119,61 @@ pub enum ImportError {
     },
 }
 
+/// The importer a file needs, told by its extension (`.obj`, `.gltf`, `.glb`,
+/// case-insensitive).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// Wavefront OBJ.
+    Obj,
+    /// glTF 2.0, JSON or binary.
+    Gltf,
+}
+
+impl Format {
+    /// The format of `path`, or [`ImportError::UnsupportedFormat`].
+    pub fn of(path: &Path) -> Result<Self, ImportError> {
+        let extension = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match extension.as_deref() {
+            Some("obj") => Ok(Format::Obj),
+            Some("gltf") | Some("glb") => Ok(Format::Gltf),
+            _ => Err(ImportError::UnsupportedFormat {
+                path: path.to_path_buf(),
+            }),
+        }
+    }
+}
+
+/// The folder a file's material libraries and external buffers are read from: its own.
+pub(crate) fn folder_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(parent) if !parent.as_os_str().is_empty() => parent,
+        _ => Path::new("."),
+    }
+}
+
 /// Imports a scene file, choosing the importer by extension (`.obj`, `.gltf`, `.glb`,
 /// case-insensitive).
 pub fn import_file(path: &Path) -> Result<ImportedScene, ImportError> {
-    let extension = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    match extension.as_deref() {
-        Some("obj") => obj::import_obj(path),
-        Some("gltf") | Some("glb") => gltf::import_gltf(path),
-        _ => Err(ImportError::UnsupportedFormat {
-            path: path.to_path_buf(),
-        }),
+    match Format::of(path)? {
+        Format::Obj => obj::import_obj(path),
+        Format::Gltf => gltf::import_gltf(path),
+    }
+}
+
+/// Imports the content of the file at `path`, already read into memory (a loader that
+/// reports read progress): exactly what [`import_file`] gives for that file, material
+/// libraries and external buffers read from its folder.
+pub fn import_bytes(
+    path: &Path,
+    format: Format,
+    bytes: &[u8],
+) -> Result<ImportedScene, ImportError> {
+    let folder = folder_of(path);
+    match format {
+        Format::Obj => obj::import_obj_bytes(path, bytes, Some(folder)),
+        Format::Gltf => gltf::import_gltf_bytes(path, bytes, Some(folder)),
     }
 }

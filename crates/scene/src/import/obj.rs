@@ -108,10 +108,7 @@ pub fn import_obj(path: &Path) -> Result<ImportedScene, ImportError> {
         path: path.to_path_buf(),
         source,
     })?;
-    let folder = match path.parent() {
-        Some(parent) if !parent.as_os_str().is_empty() => parent,
-        _ => Path::new("."),
-    };
+    let folder = super::folder_of(path);
     import_obj_bytes(path, &bytes, Some(folder))
 }
 
