@@ -112,9 +112,9 @@ impl EditorState {
 
     /// Frames `bounds` in a pane, keeping its view direction (and projection).
     fn frame_bounds(&mut self, pane: usize, bounds: DAabb) {
-        // The near and far planes must hold the whole visible scene, not only the framed
-        // part: what lies in front of or behind it stays drawn and pickable.
-        let depth_bounds = bounds.union(&self.doc.scene.visible_world_aabb());
+        // Depth is not framed here: `touch` (through `after_navigation`) fits every
+        // camera's near and far planes to the whole visible scene, so that what lies in
+        // front of or behind the framed part stays drawn and pickable.
         let Some(p) = self.panes.get_mut(pane) else {
             return;
         };
@@ -130,40 +130,11 @@ impl EditorState {
             camera.eye = camera.center - direction * distance;
             camera.up = p.view.camera.up;
             if let Projection::Orthographic { .. } = p.view.camera.projection {
-                camera = user_ortho(&camera, distance, &depth_bounds);
-            } else if let Projection::Perspective { near, far, .. } = &mut camera.projection {
-                // Only what lies in front of the eye can be kept; the near plane stays a
-                // little in front of it.
-                let (mut closest, mut farthest) = (f64::INFINITY, f64::NEG_INFINITY);
-                for corner in depth_bounds.corners() {
-                    let d = (corner - camera.eye).dot(direction);
-                    closest = closest.min(d);
-                    farthest = farthest.max(d);
-                }
-                *far = far.max(farthest * crate::views::FRAME_MARGIN);
-                *near = near.min(closest.max(distance * 0.01));
+                camera = user_ortho(&camera, distance, &bounds);
             }
             p.view.camera = camera;
         } else {
-            // Framed on the part, with the depth range of the part and the scene: the eye
-            // moves back along the view direction to where framing both would put it.
-            let mut view = framed;
-            let all = ViewState::framed(kind, depth_bounds, w, h);
-            let forward = kind.direction();
-            view.camera.eye += forward * (all.camera.eye - view.camera.eye).dot(forward);
-            if let (
-                Projection::Orthographic { near, far, .. },
-                Projection::Orthographic {
-                    near: all_near,
-                    far: all_far,
-                    ..
-                },
-            ) = (&mut view.camera.projection, all.camera.projection)
-            {
-                *near = all_near;
-                *far = all_far;
-            }
-            p.view = view;
+            p.view = framed;
         }
         if self.linked_views && kind.is_orthographic() {
             // Linked views share one scale: the one at which `bounds` fits every linked
