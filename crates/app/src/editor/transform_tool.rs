@@ -222,14 +222,12 @@ impl TransformTool {
         }
         let pivot_in_world = bounds.center();
 
-        // The view's axes, derived as ViewState::pan does.
         let camera = &view.camera;
-        let view_direction = camera.forward().unwrap_or(view.kind.direction());
-        let screen_right = view_direction
-            .cross(camera.up)
-            .try_normalize()
-            .unwrap_or(view.kind.screen_right());
-        let screen_up = screen_right.cross(view_direction);
+        let (screen_right, screen_up, view_direction) = view.screen_axes().unwrap_or((
+            view.kind.screen_right(),
+            view.kind.screen_up(),
+            view.kind.direction(),
+        ));
 
         // In perspective the pivot's depth sets the scale, so the nodes keep up with the
         // cursor; behind the eye (or in ortho) the view's own scale is used.

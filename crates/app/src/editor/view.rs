@@ -40,17 +40,23 @@ impl ViewState {
         }
     }
 
-    /// Moves the view so that the scene follows the cursor by `delta` pixels (x right,
-    /// y down): the camera moves the other way in its view plane.
-    pub fn pan(&mut self, delta: DVec2, viewport: &Viewport) {
-        let Ok(forward) = self.camera.forward() else {
-            return;
-        };
+    /// The view's screen right, screen up and view direction in world space (unit);
+    /// `None` for a camera whose eye sits on its centre.
+    pub fn screen_axes(&self) -> Option<(DVec3, DVec3, DVec3)> {
+        let forward = self.camera.forward().ok()?;
         let right = forward
             .cross(self.camera.up)
             .try_normalize()
             .unwrap_or(self.kind.screen_right());
-        let up = right.cross(forward);
+        Some((right, right.cross(forward), forward))
+    }
+
+    /// Moves the view so that the scene follows the cursor by `delta` pixels (x right,
+    /// y down): the camera moves the other way in its view plane.
+    pub fn pan(&mut self, delta: DVec2, viewport: &Viewport) {
+        let Some((right, up, _)) = self.screen_axes() else {
+            return;
+        };
         let scale = self.units_per_pixel(viewport);
         let shift = (-delta.x * right + delta.y * up) * scale;
         self.camera.eye += shift;
@@ -63,14 +69,9 @@ impl ViewState {
         if !(factor.is_finite() && factor > 0.0) {
             return;
         }
-        let Ok(forward) = self.camera.forward() else {
+        let Some((right, up, forward)) = self.screen_axes() else {
             return;
         };
-        let right = forward
-            .cross(self.camera.up)
-            .try_normalize()
-            .unwrap_or(self.kind.screen_right());
-        let up = right.cross(forward);
         // The cursor's offset from the viewport centre, in world units at the centre.
         let Ok(ndc) = viewport.ndc_from_pixel(cursor) else {
             return;
