@@ -992,6 +992,13 @@ fn an_autosave_from_a_crashed_session_is_offered_back() {
         "the recovery question is shown"
     );
     harness.get_by_label("Recover").click();
+    harness.step();
+    // The autosave loads in the background, as an open does.
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while harness.state().is_loading() {
+        assert!(Instant::now() < deadline, "the recovery did not finish");
+        harness.step();
+    }
     harness.run();
     let state = &harness.state().state;
     assert!(

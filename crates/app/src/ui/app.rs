@@ -36,6 +36,14 @@ pub enum Startup {
     File(PathBuf),
 }
 
+/// A file loading in the background.
+struct Loading {
+    job: LoadJob,
+    progress: Option<LoadProgress>,
+    /// An autosave being recovered: it replaces the scene but not the document's file.
+    recovering: bool,
+}
+
 /// The editor application.
 pub struct RissApp {
     /// Everything the user edits and sees (public for UI tests).
@@ -45,7 +53,7 @@ pub struct RissApp {
     settings: EditorSettings,
     file: Option<PathBuf>,
     stamp: Option<FileStamp>,
-    load: Option<(LoadJob, Option<LoadProgress>)>,
+    load: Option<Loading>,
     autosave: Option<AutosaveSession>,
     autosaved_revision: u64,
     untitled_folder: PathBuf,
@@ -207,19 +215,28 @@ impl RissApp {
     /// Starts loading a scene file in the background; the window stays responsive and
     /// the status bar shows progress.
     pub fn open(&mut self, path: PathBuf) {
-        if let Some((job, _)) = self.load.take() {
-            job.cancel();
+        self.start_load(path, false);
+    }
+
+    fn start_load(&mut self, path: PathBuf, recovering: bool) {
+        if let Some(loading) = self.load.take() {
+            loading.job.cancel();
         }
-        self.load = Some((LoadJob::start(path), None));
+        self.load = Some(Loading {
+            job: LoadJob::start(path),
+            progress: None,
+            recovering,
+        });
     }
 
     fn poll_load(&mut self, ctx: &egui::Context) {
-        let Some((job, progress)) = &mut self.load else {
+        let Some(loading) = &mut self.load else {
             return;
         };
-        match job.poll() {
+        let recovering = loading.recovering;
+        match loading.job.poll() {
             LoadPoll::Running(p) => {
-                *progress = Some(p);
+                loading.progress = Some(p);
                 ctx.request_repaint_after(Duration::from_millis(50));
             }
             LoadPoll::Done(result) => {
@@ -238,6 +255,16 @@ impl RissApp {
                             resources.set_pending_edges(doc.edges);
                         }
                         self.state.replace_scene(doc.scene);
+                        self.draw_cache = None;
+                        if recovering {
+                            // The recovered scene differs from the file: it needs saving.
+                            self.state.mark_unsaved();
+                            self.state.message(
+                                MessageLevel::Info,
+                                format!("Recovered unsaved changes from {}", doc.path.display()),
+                            );
+                            return;
+                        }
                         self.file = Some(doc.path.clone());
                         self.stamp = doc.stamp;
                         self.settings.recent.add(&doc.path);
@@ -255,6 +282,9 @@ impl RissApp {
                         }
                         self.start_autosave();
                     }
+                    Err(failure) if recovering => self
+                        .state
+                        .message(MessageLevel::Error, format!("Cannot recover: {failure}")),
                     Err(failure) => {
                         self.settings.recent.prune_missing();
                         self.state.message(MessageLevel::Error, failure.to_string());
@@ -384,29 +414,10 @@ impl RissApp {
         }
     }
 
+    /// Loads the autosave in the background, as an open does (the window stays
+    /// responsive for a large scene).
     fn recover(&mut self, offer: &RecoveryOffer) {
-        match riss_scene::import::import_file(&offer.recovery)
-            .map_err(|e| e.to_string())
-            .and_then(|i| riss_scene::Scene::from_imported(i).map_err(|e| e.to_string()))
-        {
-            Ok(scene) => {
-                self.state.replace_scene(scene);
-                // The recovered scene differs from the file: it needs saving.
-                self.state.mark_unsaved();
-                self.draw_cache = None;
-                self.state.message(
-                    MessageLevel::Info,
-                    format!(
-                        "Recovered unsaved changes from {}",
-                        offer.recovery.display()
-                    ),
-                );
-            }
-            Err(e) => self.state.message(
-                MessageLevel::Error,
-                format!("Cannot recover {}: {e}", offer.recovery.display()),
-            ),
-        }
+        self.start_load(offer.recovery.clone(), true);
     }
 
     // ----- frame ------------------------------------------------------------------------
@@ -689,7 +700,7 @@ impl RissApp {
 
     fn status_bar(&mut self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
-            if let Some((job, progress)) = &self.load {
+            if let Some(Loading { job, progress, .. }) = &self.load {
                 let name = job
                     .path()
                     .file_name()
