@@ -66,7 +66,7 @@ fn shade(
 
     var base = draw.color.rgb;
     if (flags & DRAW_SELECTED) != 0u {
-        base = mix(base, HIGHLIGHT, 0.45);
+        base = mix(base, selection_tint(base), 0.55);
     }
     if triangle_selected(triangle) {
         base = mix(base, SELECTED_TRIANGLE, 0.8);
@@ -143,9 +143,15 @@ fn fs_triangle_xray(
     return color_only(vec4<f32>(shade(in, flat_normal, rasterizer_front, triangle, 0.2), 0.25));
 }
 
+// What a selected part is tinted towards: the highlight, unless the part is already
+// close to it (a magenta material), then white, so that a selection always shows.
+fn selection_tint(color: vec3<f32>) -> vec3<f32> {
+    return select(HIGHLIGHT, vec3<f32>(1.0), distance(color, HIGHLIGHT) < 0.45);
+}
+
 fn edge_color() -> vec3<f32> {
     if (draw.ids.y & DRAW_SELECTED) != 0u {
-        return HIGHLIGHT;
+        return selection_tint(draw.color.rgb);
     }
     if draw.params.y == MODE_SHADED {
         return EDGE;

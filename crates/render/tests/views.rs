@@ -681,3 +681,32 @@ fn a_perspective_view_draws_a_floor_grid_below_the_horizon_only() {
     });
     assert!(red, "the X axis on the floor");
 }
+
+#[test]
+fn a_selection_shows_on_every_part_colour() {
+    let mut renderer = renderer();
+    let cube = unit_cube(&renderer);
+    // Grey, the warm paints, blue, and magenta (the highlight's own hue).
+    for color in [
+        GREY,
+        [0.9, 0.5, 0.1, 1.0],
+        [0.9, 0.8, 0.2, 1.0],
+        [0.2, 0.4, 0.9, 1.0],
+        [1.0, 0.0, 1.0, 1.0],
+    ] {
+        let plain = DrawList {
+            items: vec![item(&cube, DAffine3::IDENTITY, color, 0)],
+            picked_point: None,
+        };
+        let mut selected = plain.clone();
+        selected.items[0].selected = true;
+        let (a, _) = front_view_of_cube(&mut renderer, &plain, 64);
+        let (b, _) = front_view_of_cube(&mut renderer, &selected, 64);
+        let [r0, g0, b0, _] = a.image.pixel(32, 36);
+        let [r1, g1, b1, _] = b.image.pixel(32, 36);
+        let change = (i32::from(r1) - i32::from(r0)).abs()
+            + (i32::from(g1) - i32::from(g0)).abs()
+            + (i32::from(b1) - i32::from(b0)).abs();
+        assert!(change >= 60, "{color:?}: {r0} {g0} {b0} -> {r1} {g1} {b1}");
+    }
+}
