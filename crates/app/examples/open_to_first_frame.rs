@@ -5,18 +5,20 @@
 //!
 //! `cargo run --release -p riss --example open_to_first_frame -- FILE.obj`
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use riss::draw_list::{GpuScene, Highlights, build_draw_list};
-use riss::editor::files::LoadJob;
-use riss::editor::state::EditorState;
+use riss::ui::gpu::ViewEdges;
+use riss_editor::files::LoadJob;
+use riss_editor::state::EditorState;
 use riss_render::{PixelRect, Renderer, View};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = std::env::args_os()
         .nth(1)
         .ok_or("usage: open_to_first_frame FILE")?;
-    let loaded = LoadJob::start(path.into()).wait()?;
+    let loaded = LoadJob::start_preparing(path.into(), Arc::new(ViewEdges)).wait()?;
     println!(
         "background: read {:.3} s, parse {:.3} s, scene+BVH {:.3} s ({} triangles)",
         loaded.read_time.as_secs_f64(),
@@ -26,7 +28,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let mut renderer = Renderer::new_headless()?;
     let state = EditorState::new(loaded.scene);
-    let mut edges = loaded.edges.into_iter().collect();
+    let mut edges = loaded.prepared.into_iter().collect();
     let started = Instant::now();
     let mut gpu = GpuScene::default();
     gpu.sync_with_edges(&renderer, &state.doc.scene, &mut edges)?;

@@ -1,29 +1,19 @@
-//! riss: the editor's plain-Rust logic and its command line.
+//! riss: the editor window and the command line, on the plain-Rust editor of
+//! [`riss_editor`] and the renderer of [`riss_render`].
 //!
-//! This library holds everything of the `riss` binary that needs no window or GPU, so
-//! that it is tested directly:
-//!
-//! - [`views`]: the six orthographic axis views and the perspective view, with their
-//!   screen axes (see `docs/conventions.md`) and the camera each starts with
-//!   ([`views::frame_all`]).
-//! - [`load`]: loading a scene file, or the embedded default scene, with timings.
-//! - [`cli`]: the `riss info` and `riss pick` subcommands, as functions that take parsed
-//!   arguments and write to any [`std::io::Write`].
-//! - [`draw_list`]: the scene as riss-render's draw list (meshes uploaded once), and
-//!   [`render_cmd`]: `riss render` and `riss pick --gpu` (these two need a GPU adapter or
-//!   lavapipe at run time).
+//! - [`cli`]: the `riss info`, `pick`, `convert` and `render` subcommands, as functions
+//!   that take parsed arguments and write to any [`std::io::Write`] (`render` and
+//!   `pick --gpu` need a GPU adapter or lavapipe at run time).
+//! - [`draw_list`]: the scene as riss-render's draw list (meshes uploaded once).
+//! - [`ui`]: the eframe/egui window: panels, the four views in paint callbacks, the GPU
+//!   glue.
 //!
 //! Errors are [`Error`]; the binary prints them and exits non-zero. Nothing here panics on
 //! bad input (a bad file, bad arguments).
 
 pub mod cli;
-pub mod convert_cmd;
 pub mod draw_list;
-pub mod editor;
-pub mod load;
-pub mod render_cmd;
 pub mod ui;
-pub mod views;
 
 use std::path::PathBuf;
 
@@ -87,7 +77,7 @@ pub enum Error {
     #[error("{view} view, pixel {x},{y}: {source}")]
     Camera {
         /// The view.
-        view: views::ViewKind,
+        view: riss_editor::views::ViewKind,
         /// Pixel column.
         x: i64,
         /// Pixel row.
@@ -101,4 +91,14 @@ pub enum Error {
     /// The output could not be serialized as JSON.
     #[error("cannot write JSON: {0}")]
     Json(#[from] serde_json::Error),
+}
+
+impl From<riss_editor::Error> for Error {
+    fn from(error: riss_editor::Error) -> Self {
+        match error {
+            riss_editor::Error::Import(e) => Error::Import(e),
+            riss_editor::Error::BuildScene { path, source } => Error::BuildScene { path, source },
+            riss_editor::Error::Persist(e) => Error::Persist(e),
+        }
+    }
 }

@@ -6,7 +6,7 @@ use std::process::Command;
 
 use glam::{DMat4, DVec3};
 use riss::Error;
-use riss::load::{SceneSource, load_scene};
+use riss_editor::files::{SceneSource, load_scene};
 use serde_json::Value;
 
 /// Runs the command line in process; stdout and stderr as strings.
@@ -919,8 +919,8 @@ fn the_binary_prints_pick_lines_and_help() {
 fn the_readme_lists_every_control_of_the_editor() {
     let readme =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md")).unwrap();
-    for (keys, what) in riss::ui::app::CONTROLS {
-        let row = format!("| {keys} | {what} |");
+    for control in riss_editor::keys::CONTROLS {
+        let row = format!("| {} | {} |", control.input, control.does);
         assert!(readme.contains(&row), "README lacks the controls row {row}");
     }
 }

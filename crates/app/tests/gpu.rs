@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 
 use glam::{DVec2, DVec3};
 use riss::draw_list::{GpuScene, Highlights, build_draw_list, node_for_pick};
-use riss::load::{SceneSource, load_scene};
-use riss::views::{ViewKind, frame_all};
+use riss_editor::files::{SceneSource, load_scene};
+use riss_editor::views::{ViewKind, frame_all};
 use riss_math::{Plane, Viewport};
 use riss_render::{Frame, PixelRect, Renderer, View};
 use riss_scene::{PickOptions, Scene};

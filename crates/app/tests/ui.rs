@@ -8,9 +8,11 @@
 //! Each app gets a temporary folder for the untitled scene's recovery file, so that the
 //! tests neither read nor overwrite the user's autosave.
 //!
-//! `views_render_pick_and_status` writes what the window looked like to
-//! `target/ui-snapshots/*.png` for a human to look at; nothing is compared with a stored
-//! image.
+//! Snapshots: the tests that render the window compare it with the committed image
+//! `tests/snapshots/NAME.png`, within a tolerance (lavapipe is deterministic on one
+//! machine; drivers and font rasterisers differ slightly elsewhere). A mismatch writes the
+//! image and a difference image to `target/ui-snapshots/`. `UPDATE_SNAPSHOTS=1` rewrites
+//! the committed images; look at every rewritten one before committing it.
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -18,9 +20,9 @@ use std::time::{Duration, Instant};
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use riss::editor::state::{DragTool, EditorState, SelectionMode};
 use riss::ui::viewports::HEADER_HEIGHT;
 use riss::ui::{RissApp, Startup, panels};
+use riss_editor::state::{DragTool, EditorState, SelectionMode};
 use riss_scene::NodeId;
 
 /// The window size of the full-app tests (points; one pixel per point).
@@ -280,7 +282,7 @@ fn outliner_selects_renames_hides_and_undoes() {
 /// and a typed value each change the local transform as one undo step.
 #[test]
 fn properties_edits_translation_as_one_undo_step() {
-    let scene = riss::load::load_scene(&riss::load::SceneSource::Default)
+    let scene = riss_editor::files::load_scene(&riss_editor::files::SceneSource::Default)
         .unwrap()
         .scene;
     let mut state = EditorState::new(scene);
@@ -382,15 +384,86 @@ impl Pixels {
     }
 }
 
-/// Renders the window with wgpu (the views' paint callbacks included) and saves the
-/// image as `target/ui-snapshots/{name}.png`.
+/// A pixel counts as changed when a channel differs by more than this.
+const SNAPSHOT_CHANNEL_TOLERANCE: u8 = 24;
+/// A snapshot matches when at most this fraction of its pixels changed (text that
+/// rasterises a little differently, a timing in a message).
+const SNAPSHOT_CHANGED_FRACTION: f64 = 0.005;
+
+/// The committed snapshot `name`.
+fn committed_snapshot(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/snapshots")
+        .join(format!("{name}.png"))
+}
+
+/// How `actual` differs from `expected`: the changed pixels and an image that shows
+/// them in red over a faded `expected`.
+fn snapshot_difference(
+    expected: &image::RgbaImage,
+    actual: &image::RgbaImage,
+) -> (usize, image::RgbaImage) {
+    let mut diff = image::RgbaImage::new(actual.width(), actual.height());
+    let mut changed = 0;
+    for (x, y, pixel) in actual.enumerate_pixels() {
+        let before = expected.get_pixel(x, y);
+        let differs = pixel
+            .0
+            .iter()
+            .zip(before.0)
+            .any(|(&a, b)| a.abs_diff(b) > SNAPSHOT_CHANNEL_TOLERANCE);
+        changed += usize::from(differs);
+        let faded = |c: u8| 128 + c / 2;
+        diff.put_pixel(
+            x,
+            y,
+            if differs {
+                image::Rgba([255, 0, 0, 255])
+            } else {
+                image::Rgba([faded(before[0]), faded(before[1]), faded(before[2]), 255])
+            },
+        );
+    }
+    (changed, diff)
+}
+
+/// Renders the window with wgpu (the views' paint callbacks included) and compares it
+/// with the committed snapshot `name` (see the module docs).
 fn render(harness: &mut Harness<'_, RissApp>, name: &str) -> Pixels {
     let image = harness.render().expect("render the window");
-    let dir = snapshot_dir();
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(format!("{name}.png"));
-    image.save(&path).unwrap();
-    eprintln!("wrote {}", path.display());
+    let committed = committed_snapshot(name);
+    if std::env::var_os("UPDATE_SNAPSHOTS").is_some_and(|v| v == "1") {
+        std::fs::create_dir_all(committed.parent().unwrap()).unwrap();
+        image.save(&committed).unwrap();
+        eprintln!("wrote {}", committed.display());
+    } else {
+        let expected = image::open(&committed)
+            .unwrap_or_else(|e| {
+                panic!("{}: {e}; UPDATE_SNAPSHOTS=1 writes it", committed.display())
+            })
+            .into_rgba8();
+        assert_eq!(
+            expected.dimensions(),
+            image.dimensions(),
+            "{name}: the snapshot has another size"
+        );
+        let (changed, diff) = snapshot_difference(&expected, &image);
+        let fraction = changed as f64 / (image.width() as f64 * image.height() as f64);
+        if fraction > SNAPSHOT_CHANGED_FRACTION {
+            let dir = snapshot_dir();
+            std::fs::create_dir_all(&dir).unwrap();
+            image.save(dir.join(format!("{name}.png"))).unwrap();
+            diff.save(dir.join(format!("{name}.diff.png"))).unwrap();
+            panic!(
+                "{name}: {changed} pixels ({:.2} %) differ from {} (at most {:.2} % may); \
+                 the image and its difference are in {}",
+                fraction * 100.0,
+                committed.display(),
+                SNAPSHOT_CHANGED_FRACTION * 100.0,
+                dir.display()
+            );
+        }
+    }
     Pixels {
         width: image.width(),
         height: image.height(),
@@ -604,9 +677,9 @@ fn views_render_pick_and_status() {
 /// What one run saves (layout, view settings, precision, recent files), the next restores.
 #[test]
 fn settings_persist_between_runs() {
-    use riss::editor::files::EditorSettings;
-    use riss::views::ViewKind;
-    use riss_render::RenderMode;
+    use riss_editor::ViewMode;
+    use riss_editor::files::EditorSettings;
+    use riss_editor::views::ViewKind;
 
     let folder = tempfile::tempdir().unwrap();
     let recent = folder.path().join("recent.obj");
@@ -615,7 +688,7 @@ fn settings_persist_between_runs() {
     first.run();
     let state = &mut first.state_mut().state;
     state.set_view_kind(0, ViewKind::Back);
-    state.set_render_mode(1, RenderMode::Wireframe);
+    state.set_render_mode(1, ViewMode::Wireframe);
     state.set_section(2, 0.25);
     state.toggle_maximised(3);
     state.precision = 7;
@@ -636,7 +709,7 @@ fn settings_persist_between_runs() {
     second.run();
     let app = second.state_mut();
     assert_eq!(app.state.panes[0].view.kind, ViewKind::Back);
-    assert_eq!(app.state.panes[1].mode, RenderMode::Wireframe);
+    assert_eq!(app.state.panes[1].mode, ViewMode::Wireframe);
     assert_eq!(app.state.panes[2].section, 0.25);
     assert_eq!(app.state.maximised, Some(3));
     assert_eq!(app.state.precision, 7);
@@ -888,7 +961,7 @@ fn dropped_files_load_in_the_background_and_errors_show_in_the_window() {
 /// `target/ui-snapshots/sections-modes-measure.png`.
 #[test]
 fn sections_modes_and_measure_show_in_the_views() {
-    use riss_render::RenderMode;
+    use riss_editor::ViewMode;
     let folder = tempfile::tempdir().unwrap();
     let mut harness = app(folder.path());
     harness.run();
@@ -898,8 +971,8 @@ fn sections_modes_and_measure_show_in_the_views() {
     {
         let state = &mut harness.state_mut().state;
         state.set_section(0, 0.5);
-        state.set_render_mode(1, RenderMode::XRay);
-        state.set_render_mode(3, RenderMode::Wireframe);
+        state.set_render_mode(1, ViewMode::XRay);
+        state.set_render_mode(3, ViewMode::Wireframe);
     }
     harness.run();
     // Measure in the top view: M, then two clicks on the plate's corners.
@@ -933,7 +1006,7 @@ fn sections_modes_and_measure_show_in_the_views() {
         .distance()
         .expect("two measure points");
     assert!(distance > 0.1, "{distance}");
-    let shown = riss::editor::inspect::format_scalar(distance, harness.state().state.precision);
+    let shown = riss_editor::inspect::format_scalar(distance, harness.state().state.precision);
     assert!(
         harness
             .query_all_by(|n| n.value().or_else(|| n.label()).is_some_and(|t| t == shown))
@@ -955,13 +1028,9 @@ fn sections_modes_and_measure_show_in_the_views() {
 /// A pane pixel (relative to the view) of a world point.
 fn to_pixel(state: &EditorState, pane: usize, world: glam::DVec3) -> glam::DVec2 {
     let p = &state.panes[pane];
-    let viewport = p.viewport();
-    let clip = p
-        .view
+    p.view
         .camera
-        .clip_from_world(viewport.aspect().unwrap(), riss_math::DepthRange::ZeroToOne)
-        .unwrap();
-    riss_math::project(world, &clip, &viewport, riss_math::DepthRange::ZeroToOne)
+        .project_to_pixel(world, &p.viewport())
         .unwrap()
         .truncate()
 }
@@ -974,7 +1043,7 @@ fn an_autosave_from_a_crashed_session_is_offered_back() {
     let folder = tempfile::tempdir().unwrap();
     let recovery = folder.path().join(".untitled.recovery.glb");
     // What the crashed session had: the default scene with a renamed root.
-    let mut scene = riss::load::load_scene(&riss::load::SceneSource::Default)
+    let mut scene = riss_editor::files::load_scene(&riss_editor::files::SceneSource::Default)
         .unwrap()
         .scene;
     let root = scene.roots()[0];

@@ -175,6 +175,19 @@ impl Camera {
         Ok(self.clip_from_view(aspect, depth)? * self.view_from_world()?)
     }
 
+    /// Where `point_in_world` appears in `viewport`: the pixel position (x, y, top-left
+    /// origin, fractional) and the window depth z in [0, 1] for points between the near
+    /// and far planes (wgpu's depth range). The one derivation of world point to pane
+    /// pixel, the inverse of [`Camera::pick_ray`]'s pixel. `None` when there is no such
+    /// pixel: an empty viewport, a degenerate camera, a point on the eye plane of a
+    /// perspective camera, or non-finite input.
+    pub fn project_to_pixel(&self, point_in_world: DVec3, viewport: &Viewport) -> Option<DVec3> {
+        let depth = DepthRange::ZeroToOne;
+        let clip_from_world = self.clip_from_world(viewport.aspect().ok()?, depth).ok()?;
+        crate::project(point_in_world, &clip_from_world, viewport, depth)
+            .filter(|window| window.is_finite())
+    }
+
     /// Unit view direction, center - eye normalised.
     pub fn forward(&self) -> Result<DVec3, MathError> {
         (self.center - self.eye)

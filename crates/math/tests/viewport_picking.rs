@@ -243,14 +243,21 @@ proptest! {
     #[test]
     fn every_point_of_a_pick_ray_projects_to_its_pixel((camera, viewport, pixel) in camera_strategy(), t in 0.0..400.0_f64) {
         let ray = camera.pick_ray(&viewport, pixel).unwrap();
-        let clip_from_world = camera.clip_from_world(viewport.aspect().unwrap(), DepthRange::ZeroToOne).unwrap();
         // Points between the eye and the near plane are clipped but still project along
         // the ray; stay in front of the eye for perspective (t > 0).
         let t = t.max(1e-3);
-        let window = project(ray.at(t), &clip_from_world, &viewport, DepthRange::ZeroToOne).unwrap();
+        let window = camera.project_to_pixel(ray.at(t), &viewport).unwrap();
         prop_assert!((window.truncate() - pixel).length() < 1e-3, "t {} pixel {} got {}", t, pixel, window);
         // The ray's direction is unit length by construction.
         prop_assert!((ray.direction().length() - 1.0).abs() < 1e-12);
+    }
+
+    /// A point on the eye plane of a perspective camera has no pixel.
+    #[test]
+    fn the_eye_plane_has_no_pixel((camera, viewport, _pixel) in camera_strategy()) {
+        if let Projection::Perspective { .. } = camera.projection {
+            prop_assert!(camera.project_to_pixel(camera.eye, &viewport).is_none());
+        }
     }
 
     /// Orthographic rays start on the near plane and run along the view direction;
@@ -268,7 +275,7 @@ proptest! {
                 prop_assert!((ray.origin() - camera.eye).length() < 1e-12);
                 // The ray passes through the near plane at distance `near` along forward.
                 let t = near / ray.direction().dot(forward);
-                let window = project(ray.at(t), &camera.clip_from_world(viewport.aspect().unwrap(), DepthRange::ZeroToOne).unwrap(), &viewport, DepthRange::ZeroToOne).unwrap();
+                let window = camera.project_to_pixel(ray.at(t), &viewport).unwrap();
                 prop_assert!(window.z.abs() < 1e-6, "near point depth {}", window.z);
             }
         }

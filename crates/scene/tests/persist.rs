@@ -527,7 +527,7 @@ fn autosave_coalesces_writes_and_offers_recovery() {
         "no recovery file yet"
     );
     std::thread::sleep(Duration::from_millis(20));
-    let autosaver = Autosaver::new(recovery.clone(), Duration::from_millis(400));
+    let autosaver = Autosaver::new(recovery.clone(), Duration::from_millis(400)).unwrap();
     // Fifty edits in quick succession: the first is written at once, the rest coalesce
     // into at most one more write per interval.
     let root = scene.roots()[0];

@@ -1,24 +1,21 @@
-//! The eframe application: menus, panels, the view area, files (open, save, export,
-//! recent, drag and drop, autosave and recovery), toasts and persisted settings.
+//! The eframe application: menus, panels, the view area, the file dialogs and questions
+//! of the document session (riss-editor's [`Session`]), toasts and persisted settings.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use riss_render::DrawList;
-use riss_scene::persist::ObjSpace;
-use riss_scene::persist::autosave::RecoveryOffer;
-use riss_scene::persist::{FileStamp, PersistError};
-
-use crate::draw_list::{Highlights, build_draw_list};
-use crate::editor::files::{
-    AUTOSAVE_INTERVAL, AutosaveSession, EditorSettings, LoadJob, LoadPoll, LoadProgress,
-    ViewSettings, export_obj, recovery_offer, save_glb, saves_everything, suggested_save_path,
-};
-use crate::editor::state::{
+use riss_editor::files::{EditorSettings, ViewSettings};
+use riss_editor::keys::{Action, CONTROLS, action_for};
+use riss_editor::state::{
     DragTool, EditorState, Key, Message, MessageLevel, Modifiers, SelectionMode,
 };
-use crate::ui::gpu::ViewResources;
+use riss_editor::{Polled, SaveOutcome, Session};
+use riss_render::DrawList;
+use riss_scene::persist::ObjSpace;
+
+use crate::draw_list::{Highlights, build_draw_list};
+use crate::ui::gpu::{ViewEdges, ViewResources};
 use crate::ui::panels::{self, OutlinerState};
 use crate::ui::viewports::{self, ViewArea};
 
@@ -27,22 +24,7 @@ pub const SETTINGS_KEY: &str = "riss-settings";
 /// How long a toast stays.
 const TOAST_TIME: Duration = Duration::from_secs(6);
 
-/// What the editor opens at start.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Startup {
-    /// The embedded default scene.
-    DefaultScene,
-    /// A scene file (loaded in the background).
-    File(PathBuf),
-}
-
-/// A file loading in the background.
-struct Loading {
-    job: LoadJob,
-    progress: Option<LoadProgress>,
-    /// An autosave being recovered: it replaces the scene but not the document's file.
-    recovering: bool,
-}
+pub use riss_editor::Startup;
 
 /// The editor application.
 pub struct RissApp {
@@ -51,22 +33,13 @@ pub struct RissApp {
     area: ViewArea,
     outliner: OutlinerState,
     settings: EditorSettings,
-    file: Option<PathBuf>,
-    stamp: Option<FileStamp>,
-    load: Option<Loading>,
-    autosave: Option<AutosaveSession>,
-    autosaved_revision: u64,
-    untitled_folder: PathBuf,
+    session: Session<ViewEdges>,
     toasts: Vec<(Message, Instant)>,
     draw_cache: Option<(u64, Arc<DrawList>)>,
     render_state: Option<egui_wgpu::RenderState>,
     gpu_error: Option<String>,
-    recovery: Option<RecoveryOffer>,
-    overwrite_prompt: Option<PathBuf>,
     show_controls: bool,
     title: String,
-    close_prompt: bool,
-    close_confirmed: bool,
 }
 
 impl RissApp {
@@ -100,7 +73,8 @@ impl RissApp {
         untitled_folder: PathBuf,
         settings: EditorSettings,
     ) -> Self {
-        let scene = match crate::load::load_scene(&crate::load::SceneSource::Default) {
+        let scene = match riss_editor::files::load_scene(&riss_editor::files::SceneSource::Default)
+        {
             Ok(loaded) => loaded.scene,
             Err(_) => riss_scene::Scene::new(),
         };
@@ -109,22 +83,13 @@ impl RissApp {
             area: ViewArea::default(),
             outliner: OutlinerState::default(),
             settings,
-            file: None,
-            stamp: None,
-            load: None,
-            autosave: None,
-            autosaved_revision: 0,
-            untitled_folder,
+            session: Session::new(untitled_folder, Arc::new(ViewEdges)),
             toasts: Vec::new(),
             draw_cache: None,
             render_state: None,
             gpu_error: None,
-            recovery: None,
-            overwrite_prompt: None,
             show_controls: false,
             title: String::new(),
-            close_prompt: false,
-            close_confirmed: false,
         };
         app.apply_settings();
         match cc.wgpu_render_state.as_ref() {
@@ -141,10 +106,7 @@ impl RissApp {
             },
             None => app.gpu_error = Some("The views need the wgpu renderer.".to_owned()),
         }
-        match startup {
-            Startup::DefaultScene => app.start_autosave(),
-            Startup::File(path) => app.open(path),
-        }
+        app.session.start(&mut app.state, startup);
         app
     }
 
@@ -162,12 +124,7 @@ impl RissApp {
             if let Some(kind) = view.kind() {
                 self.state.set_view_kind(index, kind);
             }
-            let mode = match view.mode.as_str() {
-                "wireframe" => riss_render::RenderMode::Wireframe,
-                "xray" => riss_render::RenderMode::XRay,
-                _ => riss_render::RenderMode::Shaded,
-            };
-            self.state.set_render_mode(index, mode);
+            self.state.set_render_mode(index, view.mode);
             self.state.set_section(index, f64::from(view.section));
         }
     }
@@ -183,12 +140,7 @@ impl RissApp {
         s.angle_snap_degrees = self.state.snap.angle_step_degrees;
         for (index, pane) in self.state.panes.iter().enumerate() {
             let mut view = ViewSettings::new(pane.view.kind);
-            view.mode = match pane.mode {
-                riss_render::RenderMode::Shaded => "shaded",
-                riss_render::RenderMode::Wireframe => "wireframe",
-                riss_render::RenderMode::XRay => "xray",
-            }
-            .to_owned();
+            view.mode = pane.mode;
             view.section = pane.section as f32;
             s.views[index] = view;
         }
@@ -202,12 +154,12 @@ impl RissApp {
 
     /// The file being edited, if it came from one.
     pub fn file(&self) -> Option<&Path> {
-        self.file.as_deref()
+        self.session.file()
     }
 
     /// Whether a file is loading in the background.
     pub fn is_loading(&self) -> bool {
-        self.load.is_some()
+        self.session.is_loading()
     }
 
     // ----- files ----------------------------------------------------------------------
@@ -215,105 +167,27 @@ impl RissApp {
     /// Starts loading a scene file in the background; the window stays responsive and
     /// the status bar shows progress.
     pub fn open(&mut self, path: PathBuf) {
-        self.start_load(path, false);
-    }
-
-    fn start_load(&mut self, path: PathBuf, recovering: bool) {
-        if let Some(loading) = self.load.take() {
-            loading.job.cancel();
-        }
-        self.load = Some(Loading {
-            job: LoadJob::start(path),
-            progress: None,
-            recovering,
-        });
+        self.session.open(path);
     }
 
     fn poll_load(&mut self, ctx: &egui::Context) {
-        let Some(loading) = &mut self.load else {
-            return;
-        };
-        let recovering = loading.recovering;
-        match loading.job.poll() {
-            LoadPoll::Running(p) => {
-                loading.progress = Some(p);
-                ctx.request_repaint_after(Duration::from_millis(50));
-            }
-            LoadPoll::Done(result) => {
-                self.load = None;
-                match result {
-                    Ok(doc) => {
-                        let triangles = doc.scene.stats().instanced_triangles;
-                        let took = doc.read_time + doc.parse_time + doc.build_time;
-                        if let Some(render_state) = &self.render_state
-                            && let Some(resources) = render_state
-                                .renderer
-                                .write()
-                                .callback_resources
-                                .get_mut::<ViewResources>()
-                        {
-                            resources.set_pending_edges(doc.edges);
-                        }
-                        self.state.replace_scene(doc.scene);
-                        self.draw_cache = None;
-                        if recovering {
-                            // The recovered scene differs from the file: it needs saving.
-                            self.state.mark_unsaved();
-                            self.state.message(
-                                MessageLevel::Info,
-                                format!("Recovered unsaved changes from {}", doc.path.display()),
-                            );
-                            return;
-                        }
-                        self.file = Some(doc.path.clone());
-                        self.stamp = doc.stamp;
-                        self.settings.recent.add(&doc.path);
-                        self.draw_cache = None;
-                        self.state.message(
-                            MessageLevel::Info,
-                            format!(
-                                "Opened {} ({triangles} triangles) in {:.2} s",
-                                doc.path.display(),
-                                took.as_secs_f64()
-                            ),
-                        );
-                        for warning in doc.warnings.iter().take(3) {
-                            self.state.message(MessageLevel::Info, warning.to_string());
-                        }
-                        self.start_autosave();
-                    }
-                    Err(failure) if recovering => self
-                        .state
-                        .message(MessageLevel::Error, format!("Cannot recover: {failure}")),
-                    Err(failure) => {
-                        self.settings.recent.prune_missing();
-                        self.state.message(MessageLevel::Error, failure.to_string());
-                    }
-                }
-            }
-        }
-    }
-
-    fn start_autosave(&mut self) {
-        self.autosave = Some(AutosaveSession::new(
-            self.file.as_deref(),
-            &self.untitled_folder,
-            AUTOSAVE_INTERVAL,
-        ));
-        self.autosaved_revision = self.state.content_revision();
-        self.recovery = recovery_offer(self.file.as_deref(), &self.untitled_folder);
-    }
-
-    fn autosave_tick(&mut self) {
-        if self.state.content_revision() != self.autosaved_revision
-            && let Some(autosave) = &self.autosave
+        match self
+            .session
+            .poll(&mut self.state, &mut self.settings.recent)
         {
-            self.autosaved_revision = self.state.content_revision();
-            if self.state.is_dirty() {
-                autosave.document_changed(&self.state.doc.scene);
-            } else {
-                // Undone back to the saved state: nothing to recover.
-                autosave.saved();
+            Polled::Idle | Polled::Failed => {}
+            Polled::Loading(_) => ctx.request_repaint_after(Duration::from_millis(50)),
+            Polled::Replaced(edges) => {
+                if let Some(render_state) = &self.render_state
+                    && let Some(resources) = render_state
+                        .renderer
+                        .write()
+                        .callback_resources
+                        .get_mut::<ViewResources>()
+                {
+                    resources.set_pending_edges(edges);
+                }
+                self.draw_cache = None;
             }
         }
     }
@@ -323,7 +197,7 @@ impl RissApp {
             .add_filter("Meshes and scenes", &["obj", "glb", "gltf"])
             .add_filter("Wavefront OBJ", &["obj"])
             .add_filter("glTF", &["glb", "gltf"]);
-        if let Some(dir) = self.file.as_deref().and_then(Path::parent) {
+        if let Some(dir) = self.session.file().and_then(Path::parent) {
             dialog = dialog.set_directory(dir);
         }
         if let Some(path) = dialog.pick_file() {
@@ -334,15 +208,15 @@ impl RissApp {
     /// Saves to the open file (a .glb or .gltf); other files and the default scene ask
     /// for a name first.
     pub fn save(&mut self) {
-        let target = self.file.clone().filter(|p| saves_everything(p));
-        match target {
-            Some(path) => self.save_to(&path, false),
-            None => self.save_as_dialog(),
+        if let SaveOutcome::NeedsName(suggested) = self
+            .session
+            .save(&mut self.state, &mut self.settings.recent)
+        {
+            self.save_as_dialog(&suggested);
         }
     }
 
-    fn save_as_dialog(&mut self) {
-        let suggested = suggested_save_path(self.file.as_deref());
+    fn save_as_dialog(&mut self, suggested: &Path) {
         let mut dialog = rfd::FileDialog::new()
             .add_filter("glTF binary", &["glb"])
             .add_filter("glTF", &["gltf"]);
@@ -359,42 +233,12 @@ impl RissApp {
 
     /// Saves under a new name (replacing a file there) and continues editing that file.
     pub fn save_as(&mut self, path: &Path) {
-        self.stamp = None;
-        self.save_to(path, true);
-    }
-
-    fn save_to(&mut self, path: &Path, overwrite: bool) {
-        let expected = if self.file.as_deref() == Some(path) {
-            self.stamp
-        } else {
-            None
-        };
-        match save_glb(&self.state.doc.scene, path, expected.as_ref(), overwrite) {
-            Ok(stamp) => {
-                let renamed = self.file.as_deref() != Some(path);
-                self.file = Some(path.to_path_buf());
-                self.stamp = stamp;
-                self.state.mark_saved();
-                self.settings.recent.add(path);
-                if let Some(autosave) = &self.autosave {
-                    autosave.saved();
-                }
-                if renamed {
-                    self.start_autosave();
-                }
-                self.state
-                    .message(MessageLevel::Info, format!("Saved {}", path.display()));
-            }
-            Err(crate::Error::Persist(PersistError::ChangedOnDisk { path })) => {
-                self.overwrite_prompt = Some(path);
-            }
-            Err(e) => self.state.message(MessageLevel::Error, e.to_string()),
-        }
+        self.session
+            .save_as(&mut self.state, &mut self.settings.recent, path);
     }
 
     fn export_dialog(&mut self, space: ObjSpace) {
-        let mut name = suggested_save_path(self.file.as_deref());
-        name.set_extension("obj");
+        let name = self.session.suggested_export_path();
         let mut dialog = rfd::FileDialog::new().add_filter("Wavefront OBJ", &["obj"]);
         if let Some(n) = name.file_name().and_then(|n| n.to_str()) {
             dialog = dialog.set_file_name(n);
@@ -406,18 +250,7 @@ impl RissApp {
 
     /// Exports the scene as OBJ (world or local coordinates).
     pub fn export(&mut self, path: &Path, space: ObjSpace) {
-        match export_obj(&self.state.doc.scene, path, space) {
-            Ok(()) => self
-                .state
-                .message(MessageLevel::Info, format!("Exported {}", path.display())),
-            Err(e) => self.state.message(MessageLevel::Error, e.to_string()),
-        }
-    }
-
-    /// Loads the autosave in the background, as an open does (the window stays
-    /// responsive for a large scene).
-    fn recover(&mut self, offer: &RecoveryOffer) {
-        self.start_load(offer.recovery.clone(), true);
+        self.session.export(&mut self.state, path, space);
     }
 
     // ----- frame ------------------------------------------------------------------------
@@ -442,15 +275,20 @@ impl RissApp {
                 ctrl: modifiers.command,
                 alt: modifiers.alt,
             };
-            match key {
-                egui::Key::O if m.ctrl => self.open_dialog(),
-                egui::Key::S if m.ctrl && m.shift => self.save_as_dialog(),
-                egui::Key::S if m.ctrl => self.save(),
-                egui::Key::Q if m.ctrl => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
+            let Some(k) = map_key(key) else {
+                continue;
+            };
+            // The window's own actions come first, even while a transform runs.
+            match action_for(k, m) {
+                Some(Action::Open) => self.open_dialog(),
+                Some(Action::SaveAs) => {
+                    let suggested = self.session.suggested_save_path();
+                    self.save_as_dialog(&suggested);
+                }
+                Some(Action::Save) => self.save(),
+                Some(Action::Quit) => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
                 _ => {
-                    if let Some(k) = map_key(key) {
-                        self.state.key(k, m, None);
-                    }
+                    self.state.key(k, m, None);
                 }
             }
         }
@@ -551,7 +389,8 @@ impl RissApp {
                 }
                 if ui.button("Save as…  Ctrl+Shift+S").clicked() {
                     ui.close();
-                    self.save_as_dialog();
+                    let suggested = self.session.suggested_save_path();
+                    self.save_as_dialog(&suggested);
                 }
                 if ui.button("Export OBJ (world coordinates)…").clicked() {
                     ui.close();
@@ -655,7 +494,7 @@ impl RissApp {
                     self.area.split_x = 0.5;
                     self.area.split_y = 0.5;
                     self.state.maximised = None;
-                    for (i, kind) in crate::render_cmd::LAYOUT_2X2.into_iter().enumerate() {
+                    for (i, kind) in riss_editor::views::LAYOUT_2X2.into_iter().enumerate() {
                         self.state.set_view_kind(i, kind);
                         self.state.frame_all(i);
                     }
@@ -700,9 +539,8 @@ impl RissApp {
 
     fn status_bar(&mut self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
-            if let Some(Loading { job, progress, .. }) = &self.load {
-                let name = job
-                    .path()
+            if let Some((path, progress)) = self.session.loading() {
+                let name = path
                     .file_name()
                     .map(|n| n.to_string_lossy().into_owned())
                     .unwrap_or_default();
@@ -728,7 +566,7 @@ impl RissApp {
             let parts = panels::status_text(&self.state);
             ui.label(parts.join("  |  "));
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-                let name = self.document_name();
+                let name = self.session.document_name();
                 ui.weak(if self.state.is_dirty() {
                     format!("{name} (modified)")
                 } else {
@@ -779,7 +617,7 @@ impl RissApp {
     }
 
     fn dialogs(&mut self, ctx: &egui::Context) {
-        if let Some(offer) = self.recovery.clone() {
+        if let Some(offer) = self.session.recovery_offer().cloned() {
             egui::Window::new("Recover unsaved changes?")
                 .collapsible(false)
                 .resizable(false)
@@ -791,22 +629,15 @@ impl RissApp {
                     ));
                     ui.horizontal(|ui| {
                         if ui.button("Recover").clicked() {
-                            self.recovery = None;
-                            self.recover(&offer);
+                            self.session.recover();
                         }
                         if ui.button("Discard").clicked() {
-                            self.recovery = None;
-                            if let Err(e) = std::fs::remove_file(&offer.recovery) {
-                                self.state.message(
-                                    MessageLevel::Error,
-                                    format!("Cannot remove {}: {e}", offer.recovery.display()),
-                                );
-                            }
+                            self.session.discard_recovery(&mut self.state);
                         }
                     });
                 });
         }
-        if let Some(path) = self.overwrite_prompt.clone() {
+        if let Some(path) = self.session.overwrite_prompt().map(Path::to_path_buf) {
             egui::Window::new("File changed on disk")
                 .collapsible(false)
                 .resizable(false)
@@ -818,15 +649,16 @@ impl RissApp {
                     ));
                     ui.horizontal(|ui| {
                         if ui.button("Overwrite").clicked() {
-                            self.overwrite_prompt = None;
-                            self.save_to(&path, true);
+                            self.session
+                                .confirm_overwrite(&mut self.state, &mut self.settings.recent);
                         }
                         if ui.button("Save as…").clicked() {
-                            self.overwrite_prompt = None;
-                            self.save_as_dialog();
+                            self.session.dismiss_overwrite();
+                            let suggested = self.session.suggested_save_path();
+                            self.save_as_dialog(&suggested);
                         }
                         if ui.button("Cancel").clicked() {
-                            self.overwrite_prompt = None;
+                            self.session.dismiss_overwrite();
                         }
                     });
                 });
@@ -840,9 +672,9 @@ impl RissApp {
                         .num_columns(2)
                         .striped(true)
                         .show(ui, |ui| {
-                            for (keys, what) in CONTROLS {
-                                ui.monospace(*keys);
-                                ui.label(*what);
+                            for control in CONTROLS {
+                                ui.monospace(control.input);
+                                ui.label(control.does);
                                 ui.end_row();
                             }
                         });
@@ -855,13 +687,11 @@ impl RissApp {
     /// user expects the question).
     fn guard_close(&mut self, ctx: &egui::Context) {
         if ctx.input(|i| i.viewport().close_requested())
-            && self.state.is_dirty()
-            && !self.close_confirmed
+            && !self.session.close_requested(&self.state)
         {
             ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
-            self.close_prompt = true;
         }
-        if !self.close_prompt {
+        if !self.session.is_asking_to_close() {
             return;
         }
         egui::Window::new("Save changes before closing?")
@@ -872,108 +702,30 @@ impl RissApp {
                 ui.label("The scene has changes that are not saved.");
                 ui.horizontal(|ui| {
                     if ui.button("Save").clicked() {
-                        self.close_prompt = false;
                         self.save();
-                        if !self.state.is_dirty() {
-                            self.close_confirmed = true;
+                        if self.session.close_after_save(&self.state) {
                             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
                         }
                     }
                     if ui.button("Discard").clicked() {
-                        self.close_prompt = false;
-                        self.close_confirmed = true;
-                        if let Some(autosave) = &self.autosave {
-                            autosave.saved();
-                        }
+                        self.session.close_discarding();
                         ctx.send_viewport_cmd(egui::ViewportCommand::Close);
                     }
                     if ui.button("Cancel").clicked() {
-                        self.close_prompt = false;
+                        self.session.cancel_close();
                     }
                 });
             });
     }
 
-    /// The open file's name, or "default scene".
-    fn document_name(&self) -> String {
-        self.file.as_deref().and_then(Path::file_name).map_or_else(
-            || "default scene".to_owned(),
-            |n| n.to_string_lossy().into_owned(),
-        )
-    }
-
     fn update_title(&mut self, ctx: &egui::Context) {
-        let name = self.document_name();
-        let title = format!(
-            "{name}{} — riss",
-            if self.state.is_dirty() { " *" } else { "" }
-        );
+        let title = self.session.title(&self.state);
         if title != self.title {
             ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
             self.title = title;
         }
     }
 }
-
-/// Every control of the editor, as the Controls window and the README list them.
-pub const CONTROLS: &[(&str, &str)] = &[
-    (
-        "Left click",
-        "Select the nearest node; again at the same spot: the next one behind",
-    ),
-    ("Shift / Ctrl + click", "Add to / toggle in the selection"),
-    (
-        "Left drag",
-        "Box select (Alt: touching); on a selected node: move it",
-    ),
-    (
-        "Middle or right drag",
-        "Pan (orthographic), orbit (perspective); Shift: pan",
-    ),
-    ("Wheel", "Zoom to the cursor"),
-    ("Shift + right click", "Place the 3D cursor"),
-    (
-        "Tab",
-        "Object / triangle mode (triangles of the active node)",
-    ),
-    (
-        "G / R / S",
-        "Move / rotate / scale in the view plane; X/Y/Z lock an axis, type a value, Enter or click confirms, Esc or right click cancels",
-    ),
-    (
-        "Ctrl (while transforming)",
-        "Snap to the grid / angle / scale steps",
-    ),
-    (
-        "A / Alt+A / Ctrl+I",
-        "Select all / deselect all / invert triangles",
-    ),
-    ("H / Alt+H", "Hide selected / show all"),
-    ("X / Delete", "Delete the selected nodes"),
-    ("F / numpad .", "Frame selected"),
-    ("Home", "Frame all"),
-    (
-        "7 / 1 / 3 (Ctrl: opposite)",
-        "Top / front / side view (bottom / back / left)",
-    ),
-    (
-        "5 / 9",
-        "Orthographic / perspective; flip to the opposite view",
-    ),
-    ("4 6 8 2", "Orbit in 15 degree steps"),
-    (
-        "Ctrl+Space",
-        "Maximise the view under the cursor / back to four views",
-    ),
-    ("M", "Measure: click two points"),
-    ("Shift+C", "3D cursor to the origin and frame all"),
-    ("Ctrl+Z / Ctrl+Shift+Z", "Undo / redo"),
-    (
-        "Ctrl+O / Ctrl+S / Ctrl+Shift+S",
-        "Open / save / save as (.glb)",
-    ),
-    ("Drop a file", "Open it"),
-];
 
 /// The editor's key for a window key.
 pub fn map_key(key: egui::Key) -> Option<Key> {
@@ -1064,7 +816,7 @@ impl eframe::App for RissApp {
         self.toasts(&ctx);
         self.dialogs(&ctx);
         self.guard_close(&ctx);
-        self.autosave_tick();
+        self.session.autosave_tick(&self.state);
         self.update_title(&ctx);
     }
 
@@ -1073,9 +825,7 @@ impl eframe::App for RissApp {
     }
 
     fn on_exit(&mut self) {
-        if let Some(autosave) = &self.autosave {
-            autosave.flush();
-        }
+        self.session.flush();
     }
 }
 

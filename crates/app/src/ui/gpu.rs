@@ -6,10 +6,38 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use riss_render::{Blitter, DrawList, MeshEdges, RenderError, Renderer, Target, View};
-use riss_scene::{MeshId, Scene};
+use riss_editor::ViewMode;
+use riss_editor::files::MeshPrepare;
+use riss_render::{Blitter, DrawList, MeshEdges, RenderError, RenderMode, Renderer, Target, View};
+use riss_scene::{Mesh, MeshId, Scene};
 
 use crate::draw_list::GpuScene;
+
+/// The renderer's mode for the editor's view mode.
+pub fn render_mode(mode: ViewMode) -> RenderMode {
+    match mode {
+        ViewMode::Shaded => RenderMode::Shaded,
+        ViewMode::Wireframe => RenderMode::Wireframe,
+        ViewMode::XRay => RenderMode::XRay,
+    }
+}
+
+/// The editor's load hook: each loaded mesh's edges for the views, extracted on the
+/// loader thread (extraction is most of an upload, which would otherwise run on the UI
+/// thread in the first frame after a load).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ViewEdges;
+
+impl MeshPrepare for ViewEdges {
+    type Prepared = MeshEdges;
+    fn prepare(&self, mesh: &Mesh) -> MeshEdges {
+        riss_render::extract_edges(
+            mesh.positions(),
+            mesh.triangles(),
+            riss_render::DEFAULT_CREASE_ANGLE,
+        )
+    }
+}
 
 /// Requests the device features riss-render needs when the adapter has them (the views
 /// report the missing feature otherwise; the rest of the editor still works).

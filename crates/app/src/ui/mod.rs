@@ -1,6 +1,6 @@
 //! The editor window (eframe with the wgpu renderer). Only this module names egui,
 //! eframe and wgpu's surface side; everything it shows and changes is
-//! [`crate::editor::EditorState`], which is tested without a window.
+//! [`riss_editor::EditorState`], which is tested without a window.
 
 pub mod app;
 pub mod gpu;

@@ -6,8 +6,8 @@ use glam::{DQuat, DVec3, EulerRot};
 use riss_math::DAabb;
 use riss_scene::{NodeId, Transform};
 
-use crate::editor::inspect::{format_scalar, format_vec3};
-use crate::editor::state::{EditorState, SelectionMode};
+use riss_editor::inspect::{format_scalar, format_vec3};
+use riss_editor::state::{EditorState, SelectionMode};
 
 /// Outliner state that lives across frames: the node being renamed and its text.
 #[derive(Debug, Default, Clone)]
@@ -118,13 +118,13 @@ fn node_row(
             outliner.renaming = Some((id, name.clone()));
         } else if response.clicked() {
             let modifiers = ui.input(|i| i.modifiers);
-            let op = crate::editor::state::Modifiers {
+            let op = riss_editor::state::Modifiers {
                 shift: modifiers.shift,
                 ctrl: modifiers.command,
                 alt: modifiers.alt,
             }
             .select_op();
-            let after = crate::editor::selection::apply_click(&state.doc.selected, Some(id), op);
+            let after = riss_editor::selection::apply_click(&state.doc.selected, Some(id), op);
             state.set_selection(after);
         }
         response.context_menu(|ui| {

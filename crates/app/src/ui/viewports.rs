@@ -5,13 +5,13 @@
 use std::sync::Arc;
 
 use glam::{DVec2, DVec3};
-use riss_math::{DepthRange, project};
-use riss_render::{DrawList, PixelRect, RenderMode, View};
+use riss_editor::ViewMode;
+use riss_render::{DrawList, PixelRect, View};
 
-use crate::editor::state::{DragTool, EditorState, Modifiers, SelectionMode};
-use crate::editor::transform_tool::ToolKind;
 use crate::ui::gpu::PaneCallback;
-use crate::views::ViewKind;
+use riss_editor::state::{DragTool, EditorState, Modifiers, SelectionMode};
+use riss_editor::transform_tool::ToolKind;
+use riss_editor::views::ViewKind;
 
 /// Height of a pane's header (points).
 pub const HEADER_HEIGHT: f32 = 24.0;
@@ -64,14 +64,6 @@ pub fn view_title(kind: ViewKind) -> &'static str {
         ViewKind::Side => "Kreuzriss (Side)",
         ViewKind::OppositeSide => "Left",
         ViewKind::Perspective => "Perspective",
-    }
-}
-
-fn mode_name(mode: RenderMode) -> &'static str {
-    match mode {
-        RenderMode::Shaded => "Shaded",
-        RenderMode::Wireframe => "Wireframe",
-        RenderMode::XRay => "X-ray",
     }
 }
 
@@ -243,7 +235,7 @@ fn pane(
         (Some((revision, list)), None) => {
             let p = state.panes[index];
             let mut view = View::new(p.view.camera, PixelRect::full(pixels[0], pixels[1]));
-            view.mode = p.mode;
+            view.mode = crate::ui::gpu::render_mode(p.mode);
             view.section = state.section_plane(index);
             ui.painter().add(egui_wgpu::Callback::new_paint_callback(
                 view_rect,
@@ -325,11 +317,11 @@ fn pane_header(ui: &mut egui::Ui, state: &mut EditorState, index: usize, header:
     let mode = state.panes[index].mode;
     let mut chosen_mode = mode;
     egui::ComboBox::from_id_salt(("view mode", index))
-        .selected_text(mode_name(mode))
+        .selected_text(mode.label())
         .width(80.0)
         .show_ui(ui, |ui| {
-            for m in [RenderMode::Shaded, RenderMode::Wireframe, RenderMode::XRay] {
-                ui.selectable_value(&mut chosen_mode, m, mode_name(m));
+            for m in ViewMode::ALL {
+                ui.selectable_value(&mut chosen_mode, m, m.label());
             }
         })
         .response
@@ -482,13 +474,7 @@ fn handle_pointer(
 /// Projects a world point into a pane (points relative to the view's top-left).
 fn screen_of(state: &EditorState, index: usize, world: DVec3) -> Option<DVec2> {
     let p = &state.panes[index];
-    let viewport = p.viewport();
-    let clip = p
-        .view
-        .camera
-        .clip_from_world(viewport.aspect().ok()?, DepthRange::ZeroToOne)
-        .ok()?;
-    let projected = project(world, &clip, &viewport, DepthRange::ZeroToOne)?;
+    let projected = p.view.camera.project_to_pixel(world, &p.viewport())?;
     (projected.z >= 0.0 && projected.z <= 1.0).then(|| projected.truncate())
 }
 
@@ -544,7 +530,7 @@ fn overlays(
             painter.text(
                 a.lerp(*b, 0.5) + egui::vec2(4.0, -4.0),
                 egui::Align2::LEFT_BOTTOM,
-                crate::editor::inspect::format_scalar(d, state.precision),
+                riss_editor::inspect::format_scalar(d, state.precision),
                 egui::FontId::monospace(12.0),
                 yellow,
             );

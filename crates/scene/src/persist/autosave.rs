@@ -85,14 +85,27 @@ pub struct Autosaver {
 }
 
 impl Autosaver {
-    /// Starts the thread writing to `recovery` at most once per `min_interval`.
-    pub fn new(recovery: PathBuf, min_interval: Duration) -> Self {
+    /// Starts the thread writing to `recovery` at most once per `min_interval`. Fails,
+    /// naming the file, when the system cannot start a thread.
+    pub fn new(recovery: PathBuf, min_interval: Duration) -> Result<Self, PersistError> {
+        Self::start(
+            std::thread::Builder::new().name("riss-autosave".into()),
+            recovery,
+            min_interval,
+        )
+    }
+
+    /// [`Autosaver::new`] with the thread made by `builder` (tests make one that fails).
+    fn start(
+        builder: std::thread::Builder,
+        recovery: PathBuf,
+        min_interval: Duration,
+    ) -> Result<Self, PersistError> {
         let (sender, receiver) = mpsc::channel::<Message>();
         let status = Arc::new(Mutex::new(AutosaveStatus::default()));
         let thread_status = Arc::clone(&status);
         let path = recovery.clone();
-        let thread = std::thread::Builder::new()
-            .name("riss-autosave".into())
+        let thread = builder
             .spawn(move || {
                 let mut pending: Option<Box<Scene>> = None;
                 let mut last_write: Option<Instant> = None;
@@ -156,13 +169,16 @@ impl Autosaver {
                     }
                 }
             })
-            .expect("spawning the autosave thread");
-        Self {
+            .map_err(|source| PersistError::Autosave {
+                path: recovery.clone(),
+                source,
+            })?;
+        Ok(Self {
             sender: Some(sender),
             thread: Some(thread),
             status,
             path: recovery,
-        }
+        })
     }
 
     /// The recovery file this autosaver writes.
@@ -213,5 +229,26 @@ impl Drop for Autosaver {
         if let Some(thread) = self.thread.take() {
             let _ = thread.join();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_thread_that_cannot_start_is_an_error_naming_the_recovery_file() {
+        // No system gives a thread a stack of the whole address space.
+        let builder = std::thread::Builder::new().stack_size(usize::MAX);
+        let recovery = std::env::temp_dir().join(".riss-test.recovery.glb");
+        let error = match Autosaver::start(builder, recovery, Duration::ZERO) {
+            Ok(_) => panic!("the thread started"),
+            Err(e) => e,
+        };
+        assert!(matches!(error, PersistError::Autosave { .. }), "{error}");
+        assert!(
+            error.to_string().contains(".riss-test.recovery.glb"),
+            "{error}"
+        );
     }
 }

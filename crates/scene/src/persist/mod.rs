@@ -33,6 +33,14 @@ pub enum PersistError {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// The autosave thread could not be started (the editor goes on without autosave).
+    #[error("{}: cannot start autosaving: {source}", path.display())]
+    Autosave {
+        /// The recovery file it would have written.
+        path: PathBuf,
+        /// Why the thread did not start.
+        source: std::io::Error,
+    },
     /// The file on disk is not the one that was opened: someone else changed it.
     #[error("{}: changed on disk since it was opened; not overwritten (save again to replace it, or save under another name)", path.display())]
     ChangedOnDisk {

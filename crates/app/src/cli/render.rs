@@ -11,65 +11,26 @@
 //! Perspective. Front sits above Top and beside Side, so that Front and Top share the X
 //! axis column-wise and Front and Side share the Y axis row-wise (first-angle-style
 //! alignment as in the lecture's Haupt-Risse). Each quadrant (or the whole image for one
-//! view) gets the view's starting camera, [`crate::views::frame_all`] of the scene's
+//! view) gets the view's starting camera, [`frame_all`] of the scene's
 //! visible world box for that rectangle's size. The default size is 1600x1200.
 //!
 //! The PNG is written to a temporary file in the output's folder and renamed over the
 //! output at the end, so a failure never leaves a half-written image.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
-use clap::{Args, ValueEnum};
 use glam::DVec2;
 use riss_math::{DAabb, Viewport, barycentric};
 use riss_render::{Frame, PixelRect, RenderMode, Renderer, RgbaImage, Shading, View};
 use riss_scene::{Hit, Scene};
 
+use super::args::{ModeArg, PickArgs, QueryRef, RenderArgs, ShadingArg, SizeArg, ViewChoice};
 use crate::Error;
-use crate::cli::{PickArgs, QueryRef, SizeArg, parse_size};
 use crate::draw_list::{GpuScene, Highlights, build_draw_list, node_for_pick};
-use crate::load::{SceneSource, load_scene};
-use crate::views::{ViewKind, frame_all};
-
-/// The 2x2 layout of `--view all`: top left, top right, bottom left, bottom right.
-pub const LAYOUT_2X2: [ViewKind; 4] = [
-    ViewKind::Front,
-    ViewKind::Side,
-    ViewKind::Top,
-    ViewKind::Perspective,
-];
-
-/// Which views `riss render` draws.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ViewChoice {
-    /// The 2x2 layout ([`LAYOUT_2X2`]).
-    All,
-    /// One view filling the image.
-    One(ViewKind),
-}
-
-/// Parses `all` or a view name ([`ViewKind`]'s names).
-pub fn parse_view_choice(text: &str) -> Result<ViewChoice, String> {
-    if text.trim().eq_ignore_ascii_case("all") {
-        return Ok(ViewChoice::All);
-    }
-    text.parse::<ViewKind>()
-        .map(ViewChoice::One)
-        .map_err(|e| format!("{e}, or all"))
-}
-
-/// `--mode`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ModeArg {
-    /// Lit triangles with feature edges.
-    Shaded,
-    /// Every triangle edge.
-    Wireframe,
-    /// See-through triangles with their edges.
-    Xray,
-}
+use riss_editor::files::{SceneSource, load_scene};
+use riss_editor::views::{LAYOUT_2X2, ViewKind, frame_all};
 
 impl From<ModeArg> for RenderMode {
     fn from(mode: ModeArg) -> Self {
@@ -81,15 +42,6 @@ impl From<ModeArg> for RenderMode {
     }
 }
 
-/// `--shading`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ShadingArg {
-    /// Interpolated vertex normals.
-    Smooth,
-    /// One normal per triangle.
-    Flat,
-}
-
 impl From<ShadingArg> for Shading {
     fn from(shading: ShadingArg) -> Self {
         match shading {
@@ -97,29 +49,6 @@ impl From<ShadingArg> for Shading {
             ShadingArg::Flat => Shading::Flat,
         }
     }
-}
-
-/// Arguments of `riss render`.
-#[derive(Debug, Clone, Args)]
-pub struct RenderArgs {
-    /// Scene file (.obj, .gltf, .glb); '-' or 'default' for the default scene.
-    pub scene: String,
-    /// The PNG to write.
-    #[arg(long, value_name = "FILE.png")]
-    pub out: PathBuf,
-    /// all (2x2: front, side / top, persp) or one of top, bottom, front, back, side,
-    /// left, persp.
-    #[arg(long, value_name = "VIEW", default_value = "all", value_parser = parse_view_choice)]
-    pub view: ViewChoice,
-    /// Image size in pixels.
-    #[arg(long, value_name = "WxH", default_value = "1600x1200", value_parser = parse_size)]
-    pub size: SizeArg,
-    /// How triangles are drawn.
-    #[arg(long, value_enum, default_value_t = ModeArg::Shaded)]
-    pub mode: ModeArg,
-    /// How normals are computed for lighting.
-    #[arg(long, value_enum, default_value_t = ShadingArg::Smooth)]
-    pub shading: ShadingArg,
 }
 
 /// The views of `choice` for a `width` x `height` image of a scene with this visible

@@ -11,7 +11,7 @@ use crate::Error;
 
 /// The default scene (`assets/default_scene.gltf`, made by
 /// `scripts/make_default_scene.py`), compiled into the binary.
-pub const DEFAULT_SCENE_GLTF: &[u8] = include_bytes!("../../../assets/default_scene.gltf");
+pub const DEFAULT_SCENE_GLTF: &[u8] = include_bytes!("../../../../assets/default_scene.gltf");
 
 /// The name the default scene goes by in messages.
 pub const DEFAULT_SCENE_NAME: &str = "default_scene.gltf";

@@ -172,8 +172,11 @@ impl Edit {
                 selected_before,
                 ..
             } => {
-                if let Some(subtree) = removed.take() {
-                    doc.scene.restore(subtree)?;
+                if let Some(subtree) = removed {
+                    // Cloning shares the meshes; the subtree is kept until the restore
+                    // succeeded, so a failed undo loses nothing.
+                    doc.scene.restore(subtree.clone())?;
+                    *removed = None;
                 }
                 doc.selected.clone_from(selected_before);
                 Ok(())
@@ -241,6 +244,36 @@ struct Step {
 impl Step {
     fn changes_scene(&self) -> bool {
         self.edits.iter().any(Edit::changes_scene)
+    }
+
+    /// Reverts every edit, last first; on a failure re-applies the ones reverted, so
+    /// that the document is as before the call.
+    fn revert(&mut self, doc: &mut Document) -> Result<(), SceneError> {
+        for index in (0..self.edits.len()).rev() {
+            if let Err(e) = self.edits[index].revert(doc) {
+                for edit in &mut self.edits[index + 1..] {
+                    // These edits were just reverted from exactly this state, so applying
+                    // them again succeeds; were it to fail, the first error is the one
+                    // that tells the user what happened.
+                    let _ = edit.apply(doc);
+                }
+                return Err(e);
+            }
+        }
+        Ok(())
+    }
+
+    /// Applies every edit, first first; on a failure reverts the ones applied.
+    fn apply(&mut self, doc: &mut Document) -> Result<(), SceneError> {
+        for index in 0..self.edits.len() {
+            if let Err(e) = self.edits[index].apply(doc) {
+                for edit in self.edits[..index].iter_mut().rev() {
+                    let _ = edit.revert(doc);
+                }
+                return Err(e);
+            }
+        }
+        Ok(())
     }
 }
 
@@ -313,30 +346,35 @@ impl History {
 
     /// Undoes the last step (closing an open one first); returns its label, or `None`
     /// when there is nothing to undo.
+    ///
+    /// A step is undone whole or not at all: when one of its edits cannot be reverted
+    /// (the scene no longer has what it names), the edits already reverted are applied
+    /// again, the step stays on the undo stack and the error is returned.
     pub fn undo(&mut self, doc: &mut Document) -> Result<Option<String>, SceneError> {
         self.end_step();
-        let Some(mut step) = self.undo.pop() else {
+        let Some(step) = self.undo.last_mut() else {
             return Ok(None);
         };
-        for edit in step.edits.iter_mut().rev() {
-            edit.revert(doc)?;
-        }
+        step.revert(doc)?;
         let label = step.label.clone();
-        self.redo.push(step);
+        if let Some(step) = self.undo.pop() {
+            self.redo.push(step);
+        }
         Ok(Some(label))
     }
 
-    /// Redoes the last undone step; returns its label, or `None`.
+    /// Redoes the last undone step; returns its label, or `None`. Like
+    /// [`History::undo`], all of the step or none of it.
     pub fn redo(&mut self, doc: &mut Document) -> Result<Option<String>, SceneError> {
         self.end_step();
-        let Some(mut step) = self.redo.pop() else {
+        let Some(step) = self.redo.last_mut() else {
             return Ok(None);
         };
-        for edit in step.edits.iter_mut() {
-            edit.apply(doc)?;
-        }
+        step.apply(doc)?;
         let label = step.label.clone();
-        self.undo.push(step);
+        if let Some(step) = self.redo.pop() {
+            self.undo.push(step);
+        }
         Ok(Some(label))
     }
 

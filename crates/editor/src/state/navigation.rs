@@ -42,7 +42,7 @@ impl EditorState {
     }
 
     /// Sets a pane's render mode (shaded, wireframe, x-ray).
-    pub fn set_render_mode(&mut self, pane: usize, mode: RenderMode) {
+    pub fn set_render_mode(&mut self, pane: usize, mode: ViewMode) {
         if let Some(p) = self.panes.get_mut(pane)
             && p.mode != mode
         {

@@ -172,7 +172,7 @@ impl EditorState {
             );
             return;
         }
-        let Ok(before) = crate::editor::history::Placement::of(scene, node) else {
+        let Ok(before) = crate::history::Placement::of(scene, node) else {
             return;
         };
         if before.parent == new_parent {
@@ -197,7 +197,7 @@ impl EditorState {
             Some(p) => scene.node(p).map_or(0, |n| n.children().len()),
             None => scene.roots().len(),
         };
-        let after = crate::editor::history::Placement {
+        let after = crate::history::Placement {
             parent: new_parent,
             index,
             local,

@@ -10,11 +10,11 @@ use std::cell::Cell;
 use std::collections::HashSet;
 
 use glam::{DAffine3, DMat3, DQuat, DVec2, DVec3};
-use riss_math::{DAabb, DepthRange, Projection, Viewport, project};
+use riss_math::{DAabb, Projection, Viewport};
 use riss_scene::{NodeId, Scene, Transform};
 
 use super::inspect::format_scalar;
-use super::view::ViewState;
+use crate::views::ViewState;
 
 /// Below this length of a locked axis's image on the screen (a unit vector's, so it is
 /// the sine of the angle to the view direction) the axis counts as pointing at the
@@ -244,13 +244,10 @@ impl TransformTool {
             viewport.y + viewport.height * 0.5,
         );
         let behind = !camera.is_orthographic() && depth <= 0.0;
-        let pivot_on_screen = viewport
-            .aspect()
-            .ok()
-            .and_then(|aspect| camera.clip_from_world(aspect, DepthRange::ZeroToOne).ok())
-            .and_then(|m| project(pivot_in_world, &m, viewport, DepthRange::ZeroToOne))
+        let pivot_on_screen = camera
+            .project_to_pixel(pivot_in_world, viewport)
             .map(|window| window.truncate())
-            .filter(|p| p.is_finite() && !behind)
+            .filter(|_| !behind)
             .unwrap_or(centre);
 
         Some(Self {

@@ -1,28 +1,12 @@
 //! `riss convert IN OUT`: converts between OBJ, .gltf and .glb by the extensions.
 
 use std::io::Write;
-use std::path::PathBuf;
 
-use clap::Args;
 use riss_scene::persist::{ObjSpace, PersistError, obj::export_obj, save_scene};
 
+use super::args::ConvertArgs;
 use crate::Error;
-use crate::load::{SceneSource, load_scene};
-
-/// Arguments of `riss convert`.
-#[derive(Debug, Args)]
-pub struct ConvertArgs {
-    /// The scene to read (`.obj`, `.gltf`, `.glb`; `-` or `default` for the default scene).
-    pub input: String,
-    /// The file to write; its extension picks the format (`.glb`, `.gltf`, `.obj` with an
-    /// `.mtl` beside it). Written crash-safely: a failure leaves any old file as it was.
-    pub output: PathBuf,
-    /// For OBJ output: write every node's vertices in its local frame instead of world
-    /// coordinates.
-    #[arg(long)]
-    pub local: bool,
-}
-
+use riss_editor::files::{SceneSource, load_scene};
 /// Runs `riss convert`: reads, writes, and reports what was written to `out`; import
 /// warnings go to `err`.
 pub fn convert(args: &ConvertArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Error> {

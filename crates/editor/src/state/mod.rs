@@ -2,98 +2,29 @@
 //! the window layer (crate `ui`) turns mouse and keyboard input into calls here and draws
 //! what this holds, so that everything a user does is tested in plain Rust.
 
+use crate::views::ViewMode;
 use glam::{DVec2, DVec3};
 use riss_math::{Camera, DAabb, Plane, Projection, Ray, Viewport};
-use riss_render::RenderMode;
 use riss_scene::selection::{RectMode, SelectMode, TriangleSelection};
 use riss_scene::{Hit, NodeId, PickOptions, Scene};
 
-use super::history::{Document, Edit, History};
-use super::inspect::{Measure, MeasurePoint, PickReport};
-use super::selection::{ClickCycler, SelectOp, apply_click, apply_many, nodes_in_rect};
-use super::transform_tool::{AxisLock, Snap, ToolKind, TransformTool};
-use super::view::{ViewState, sync_linked};
-use crate::render_cmd::LAYOUT_2X2;
+use crate::history::{Document, Edit, History};
+use crate::inspect::{Measure, MeasurePoint, PickReport};
+use crate::selection::{ClickCycler, SelectOp, apply_click, apply_many, nodes_in_rect};
+use crate::transform_tool::{AxisLock, Snap, ToolKind, TransformTool};
+use crate::views::LAYOUT_2X2;
 use crate::views::ViewKind;
+use crate::views::{ViewState, sync_linked};
+
+pub use crate::keys::{Key, Modifiers};
 
 mod edits;
 mod keys;
+mod navigation;
 mod picking;
 mod tools;
-mod views;
 
-pub use views::{fit_depth, point_on_view_plane};
-
-/// Keyboard modifiers of an input event.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct Modifiers {
-    /// Shift: add to the selection; pan instead of orbit.
-    pub shift: bool,
-    /// Ctrl (Cmd on macOS): toggle in the selection; snap while transforming.
-    pub ctrl: bool,
-    /// Alt: the "un-" variant of a key (Alt+H shows all, Alt+A deselects all).
-    pub alt: bool,
-}
-
-impl Modifiers {
-    /// No modifier held.
-    pub const NONE: Self = Self {
-        shift: false,
-        ctrl: false,
-        alt: false,
-    };
-    /// Only Shift.
-    pub const SHIFT: Self = Self {
-        shift: true,
-        ctrl: false,
-        alt: false,
-    };
-    /// Only Ctrl.
-    pub const CTRL: Self = Self {
-        shift: false,
-        ctrl: true,
-        alt: false,
-    };
-
-    /// The selection operation these modifiers ask for: Shift adds, Ctrl toggles.
-    pub fn select_op(self) -> SelectOp {
-        if self.ctrl {
-            SelectOp::Toggle
-        } else if self.shift {
-            SelectOp::Add
-        } else {
-            SelectOp::Replace
-        }
-    }
-}
-
-/// The keys the editor binds, independent of the window library.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Key {
-    /// A letter key, lower case.
-    Letter(char),
-    /// A digit key (top row or numpad: the views answer both, as Blender does with
-    /// "emulate numpad").
-    Digit(u8),
-    /// `.` (numpad `.`: frame selected).
-    Period,
-    /// `-` (negates a typed value).
-    Minus,
-    /// Tab: object / triangle mode.
-    Tab,
-    /// Enter: confirm a transform.
-    Enter,
-    /// Escape: cancel a transform, leave measuring.
-    Escape,
-    /// Backspace: edit a typed value.
-    Backspace,
-    /// Delete: delete the selected nodes.
-    Delete,
-    /// Home: frame all.
-    Home,
-    /// Space (Ctrl+Space: maximise the view under the cursor).
-    Space,
-}
+pub use navigation::{fit_depth, point_on_view_plane};
 
 /// What the user selects with clicks and boxes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -143,7 +74,7 @@ pub struct Pane {
     /// Its camera and view kind.
     pub view: ViewState,
     /// Shaded, wireframe or x-ray.
-    pub mode: RenderMode,
+    pub mode: ViewMode,
     /// How far the section plane has moved into the model along the view direction: 0
     /// shows everything, 1 cuts everything away.
     pub section: f64,
@@ -236,7 +167,7 @@ impl EditorState {
         let bounds = scene.visible_world_aabb();
         let panes = LAYOUT_2X2.map(|kind| Pane {
             view: ViewState::framed(kind, bounds, size.x as u32, size.y as u32),
-            mode: RenderMode::Shaded,
+            mode: ViewMode::Shaded,
             section: 0.0,
             size,
         });

@@ -139,7 +139,7 @@ pub fn nodes_in_rect(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::load::{SceneSource, load_scene};
+    use crate::files::{SceneSource, load_scene};
     use crate::views::{ViewKind, frame_all};
     use glam::DVec3;
     use riss_math::Ray;
@@ -225,16 +225,10 @@ mod tests {
         );
         // A small box around the column's centre in the top view touches the column
         // and the plate below it, but holds none of them wholly.
-        let centre = riss_math::project(
-            DVec3::new(0.0, 1.0, 0.0),
-            &camera
-                .clip_from_world(viewport.aspect().unwrap(), riss_math::DepthRange::ZeroToOne)
-                .unwrap(),
-            &viewport,
-            riss_math::DepthRange::ZeroToOne,
-        )
-        .unwrap()
-        .truncate();
+        let centre = camera
+            .project_to_pixel(DVec3::new(0.0, 1.0, 0.0), &viewport)
+            .unwrap()
+            .truncate();
         let touching = nodes_in_rect(
             &scene,
             &camera,

@@ -2,8 +2,8 @@
 //! each earlier state.
 
 use glam::{DQuat, DVec3};
-use riss::editor::{Document, Edit, History, Placement};
-use riss::load::{SceneSource, load_scene};
+use riss_editor::files::{SceneSource, load_scene};
+use riss_editor::{Document, Edit, History, Placement};
 use riss_scene::{NodeId, Transform};
 
 /// Everything that must come back: ids, names, hierarchy order, transforms (bits),
@@ -235,4 +235,83 @@ fn a_drag_is_one_step_and_failed_edits_are_not_recorded() {
         doc.scene.path(node).unwrap(),
         "assembly/base_plate/column/arm"
     );
+}
+
+/// A step whose revert fails part way is undone not at all and stays on its stack (and
+/// the same for redo): no half-reverted document.
+#[test]
+fn a_step_that_cannot_be_undone_whole_is_not_undone_at_all() {
+    let scene = load_scene(&SceneSource::Default).unwrap().scene;
+    let mut doc = Document::new(scene);
+    let arm = doc
+        .scene
+        .find_by_path("assembly/base_plate/column/arm")
+        .unwrap();
+    let arm_start = *doc.scene.node(arm).unwrap().local_transform();
+    let mut history = History::new();
+    history.begin_step("rename and move");
+    // First edit: rename a node that will be gone when the step is undone; second: move
+    // the arm. Undo reverts the move first, then fails on the rename.
+    let victim = doc
+        .scene
+        .find_by_path("assembly/base_plate/bolt_0")
+        .unwrap();
+    let old_name = doc.scene.node(victim).unwrap().name().to_owned();
+    history
+        .apply(
+            &mut doc,
+            "rename",
+            Edit::Rename {
+                node: victim,
+                before: old_name,
+                after: "renamed bolt".into(),
+            },
+        )
+        .unwrap();
+    let mut moved = arm_start;
+    moved.translation.x += 1.0;
+    history
+        .apply(
+            &mut doc,
+            "move",
+            Edit::Transform {
+                node: arm,
+                before: arm_start,
+                after: moved,
+            },
+        )
+        .unwrap();
+    history.end_step();
+    // The renamed node goes behind the history's back (as a failing edit would find it).
+    let removed = doc.scene.remove(victim).unwrap();
+    let before = snapshot(&doc);
+
+    assert!(history.undo(&mut doc).is_err());
+    assert_eq!(snapshot(&doc), before, "nothing is undone");
+    assert_eq!(*doc.scene.node(arm).unwrap().local_transform(), moved);
+    assert_eq!(
+        history.undo_label(),
+        Some("rename and move"),
+        "the step stays"
+    );
+    assert_eq!(history.redo_label(), None);
+
+    // With the node back, the same step undoes whole.
+    doc.scene.restore(removed).unwrap();
+    assert_eq!(
+        history.undo(&mut doc).unwrap().as_deref(),
+        Some("rename and move")
+    );
+    assert_eq!(*doc.scene.node(arm).unwrap().local_transform(), arm_start);
+
+    // Redo is atomic too: the node gone again, redo fails and changes nothing.
+    let removed = doc.scene.remove(victim).unwrap();
+    let before = snapshot(&doc);
+    assert!(history.redo(&mut doc).is_err());
+    assert_eq!(snapshot(&doc), before, "nothing is redone");
+    assert_eq!(history.redo_label(), Some("rename and move"));
+    doc.scene.restore(removed).unwrap();
+    history.redo(&mut doc).unwrap();
+    assert_eq!(*doc.scene.node(arm).unwrap().local_transform(), moved);
+    assert_eq!(doc.scene.node(victim).unwrap().name(), "renamed bolt");
 }

@@ -3,13 +3,13 @@
 //! and a long random session that undoes and redoes exactly.
 
 use glam::{DAffine3, DMat3, DQuat, DVec2, DVec3};
-use riss::editor::EditorState;
-use riss::editor::state::{Key, MessageLevel, Modifiers, SelectionMode};
-use riss::editor::transform_tool::ToolKind;
-use riss::load::{SceneSource, load_scene};
-use riss::views::ViewKind;
-use riss_math::{DAabb, DepthRange, project};
-use riss_render::RenderMode;
+use riss_editor::EditorState;
+use riss_editor::ViewMode;
+use riss_editor::files::{SceneSource, load_scene};
+use riss_editor::state::{Key, MessageLevel, Modifiers, SelectionMode};
+use riss_editor::transform_tool::ToolKind;
+use riss_editor::views::ViewKind;
+use riss_math::DAabb;
 use riss_scene::NodeId;
 use riss_scene::selection::TriangleSelection;
 
@@ -67,28 +67,20 @@ fn world_box(state: &EditorState, node: NodeId) -> DAabb {
 /// A world point in a pane's pixels, with its window depth (0 near, 1 far).
 fn to_window(state: &EditorState, pane: usize, point: DVec3) -> DVec3 {
     let p = &state.panes[pane];
-    let viewport = p.viewport();
-    let m = p
-        .view
+    p.view
         .camera
-        .clip_from_world(viewport.aspect().unwrap(), DepthRange::ZeroToOne)
-        .unwrap();
-    project(point, &m, &viewport, DepthRange::ZeroToOne).unwrap()
+        .project_to_pixel(point, &p.viewport())
+        .unwrap()
 }
 
 /// Like [`to_window`], `None` where the point has no pixel (on the eye plane, or not
 /// finite).
 fn to_window_checked(state: &EditorState, pane: usize, point: DVec3) -> Option<DVec2> {
     let p = &state.panes[pane];
-    let viewport = p.viewport();
-    let m = p
-        .view
+    p.view
         .camera
-        .clip_from_world(viewport.aspect().ok()?, DepthRange::ZeroToOne)
-        .ok()?;
-    project(point, &m, &viewport, DepthRange::ZeroToOne)
+        .project_to_pixel(point, &p.viewport())
         .map(|w| w.truncate())
-        .filter(|w| w.is_finite())
 }
 
 fn to_pixel(state: &EditorState, pane: usize, point: DVec3) -> DVec2 {
@@ -441,7 +433,7 @@ fn triangle_mode_selects_triangles_of_the_active_node() {
     s.box_select(TOP, a, b, Modifiers::NONE);
     let seen = s.doc.triangles.count_in(plate);
     assert!((1..12).contains(&seen), "{seen}");
-    s.set_render_mode(TOP, RenderMode::XRay);
+    s.set_render_mode(TOP, ViewMode::XRay);
     s.box_select(TOP, a, b, Modifiers::NONE);
     let all = s.doc.triangles.count_in(plate);
     assert!(all > seen, "{all} vs {seen}");
@@ -452,7 +444,7 @@ fn triangle_mode_selects_triangles_of_the_active_node() {
     s.undo();
     assert_eq!(s.doc.triangles, two);
     // A small box (Shift) adds what it touches to the selection.
-    s.set_render_mode(TOP, RenderMode::Shaded);
+    s.set_render_mode(TOP, ViewMode::Shaded);
     s.deselect_all();
     assert_eq!(s.doc.triangles.count(), 0);
     s.box_select(TOP, p1 - 2.0, p1 + 2.0, Modifiers::NONE);
@@ -460,7 +452,7 @@ fn triangle_mode_selects_triangles_of_the_active_node() {
     assert!(s.doc.triangles.contains(plate, t1));
     // In x-ray (every triangle counts, seen or not), Shift adds what a small box
     // touches: the top triangle there and the bottom one below it.
-    s.set_render_mode(TOP, RenderMode::XRay);
+    s.set_render_mode(TOP, ViewMode::XRay);
     s.box_select(TOP, p2 - 2.0, p2 + 2.0, Modifiers::SHIFT);
     assert!(s.doc.triangles.contains(plate, t1) && s.doc.triangles.contains(plate, t2));
     let chosen = s.doc.triangles.count_in(plate);

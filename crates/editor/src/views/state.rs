@@ -4,7 +4,7 @@
 use glam::{DQuat, DVec2, DVec3};
 use riss_math::{Camera, DAabb, Projection, Viewport};
 
-use crate::views::{ViewKind, frame_all};
+use super::{ViewKind, frame_all};
 
 /// Smallest and largest visible height of an orthographic view (world units), so that
 /// zooming can neither collapse nor overflow the projection.
@@ -181,18 +181,14 @@ pub fn sync_linked(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use riss_math::{DepthRange, project};
 
     fn bounds() -> DAabb {
         DAabb::new(DVec3::new(-2.0, -1.0, -3.0), DVec3::new(4.0, 2.0, 1.0))
     }
 
     fn screen_of(view: &ViewState, viewport: &Viewport, point: DVec3) -> DVec2 {
-        let m = view
-            .camera
-            .clip_from_world(viewport.aspect().unwrap(), DepthRange::ZeroToOne)
-            .unwrap();
-        project(point, &m, viewport, DepthRange::ZeroToOne)
+        view.camera
+            .project_to_pixel(point, viewport)
             .unwrap()
             .truncate()
     }

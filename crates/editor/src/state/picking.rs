@@ -165,7 +165,7 @@ impl EditorState {
             && let Some(active) = self.active_node()
         {
             let before = self.doc.triangles.clone();
-            let visible_only = p.mode != RenderMode::XRay;
+            let visible_only = p.mode != ViewMode::XRay;
             self.doc.triangles.select_in_rect(
                 &self.doc.scene,
                 active,

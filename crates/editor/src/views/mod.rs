@@ -21,11 +21,75 @@ use std::str::FromStr;
 use glam::DVec3;
 use riss_math::{Camera, DAabb, Projection};
 
+mod state;
+
+pub use state::{ViewState, sync_linked};
+
 /// Vertical field of view of the perspective view (45 degrees).
 pub const PERSPECTIVE_FOVY: f64 = std::f64::consts::FRAC_PI_4;
 
 /// How much larger than the framed extent the visible area is: 10 % (5 % each side).
 pub const FRAME_MARGIN: f64 = 1.1;
+
+/// The editor's 2x2 layout and `riss render --view all`: top left Front (Aufriss), top
+/// right Side (Kreuzriss), bottom left Top (Grundriss), bottom right Perspective. Front
+/// sits above Top and beside Side, so that Front and Top share X column-wise and Front
+/// and Side share Y row-wise.
+pub const LAYOUT_2X2: [ViewKind; 4] = [
+    ViewKind::Front,
+    ViewKind::Side,
+    ViewKind::Top,
+    ViewKind::Perspective,
+];
+
+/// How a pane draws the scene. The app maps it to the renderer's mode; settings store
+/// it by [`ViewMode::name`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum ViewMode {
+    /// Lit triangles with feature edges.
+    #[default]
+    Shaded,
+    /// Every edge, no faces.
+    Wireframe,
+    /// See-through faces with every edge; picking reaches what lies behind.
+    XRay,
+}
+
+impl ViewMode {
+    /// Every mode, in menu order.
+    pub const ALL: [ViewMode; 3] = [ViewMode::Shaded, ViewMode::Wireframe, ViewMode::XRay];
+
+    /// The name settings and the command line use: `shaded`, `wireframe`, `xray`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ViewMode::Shaded => "shaded",
+            ViewMode::Wireframe => "wireframe",
+            ViewMode::XRay => "xray",
+        }
+    }
+
+    /// The label of the pane header's menu.
+    pub fn label(self) -> &'static str {
+        match self {
+            ViewMode::Shaded => "Shaded",
+            ViewMode::Wireframe => "Wireframe",
+            ViewMode::XRay => "X-ray",
+        }
+    }
+
+    /// The mode a name gives, forgiving case, spaces and dashes (`X-Ray` is `xray`), as
+    /// a hand-edited settings file may have it.
+    pub fn from_name(name: &str) -> Option<ViewMode> {
+        let name = name.trim().to_ascii_lowercase().replace('-', "");
+        ViewMode::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
+impl fmt::Display for ViewMode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
 
 /// One of the editor's views: six orthographic axis views and the perspective view.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -1,0 +1,436 @@
+//! The command line's argument types and parsers. This module imports no command, so
+//! that every command module can use it without a cycle.
+
+use std::ffi::OsString;
+use std::path::PathBuf;
+
+use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
+use glam::DVec3;
+use riss_editor::views::ViewKind;
+use riss_math::Ray;
+
+/// The subcommands, listed when `riss` runs without one.
+pub const SUBCOMMAND_HINT: &str = "\
+Subcommands (`riss [FILE]` without one opens the editor window):
+  riss info [SCENE] [--json]
+      the hierarchy: triangle counts, local and world boxes, load timings
+  riss pick SCENE --ray=OX,OY,OZ,DX,DY,DZ [--ray=...]... [--all]
+  riss pick SCENE --view top|front|side|persp --size WxH --pixel=X,Y [--pixel=...]... [--all]
+      one JSON line per query: the node, triangle, distance and points hit
+  riss convert IN OUT [--local]
+      convert between .obj, .gltf and .glb by the extensions
+  riss render SCENE --out FILE.png [--view all|top|front|side|persp] [--size WxH] [--mode shaded|wireframe|xray]
+      the starting views headless to a PNG (all: front, side / top, persp)
+  riss help [SUBCOMMAND]
+SCENE is an .obj, .gltf or .glb file; '-' or 'default' is the built-in default scene.
+";
+
+/// riss: a CAD-style mesh editor (command line).
+#[derive(Debug, Parser)]
+#[command(name = "riss", version, about, long_about = None, args_conflicts_with_subcommands = true)]
+pub struct Cli {
+    /// What to do; without one, the `riss` binary opens the editor window (on FILE, or
+    /// the default scene), and [`run`] prints the default scene's hierarchy.
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    /// The scene the editor opens (.obj, .gltf, .glb); it must exist, so that a mistyped
+    /// subcommand is an error here rather than a window with an error in it.
+    #[arg(value_name = "FILE", value_parser = existing_file)]
+    pub file: Option<PathBuf>,
+}
+
+/// The editor's FILE argument: an existing file.
+fn existing_file(text: &str) -> Result<PathBuf, String> {
+    let path = PathBuf::from(text);
+    if path.is_file() {
+        Ok(path)
+    } else {
+        Err(format!(
+            "no such file, and no subcommand {text:?} (subcommands: info, pick, convert, render)"
+        ))
+    }
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Print a scene's hierarchy: triangle counts, local and world boxes, load timings.
+    Info(InfoArgs),
+    /// Pick a scene with world rays or view pixels; one JSON line per query.
+    Pick(PickArgs),
+    /// Convert between OBJ, .gltf and .glb (by the extensions).
+    Convert(ConvertArgs),
+    /// Render the starting views headless to a PNG.
+    Render(RenderArgs),
+}
+
+/// Arguments of `riss info`.
+#[derive(Debug, Clone, Args)]
+pub struct InfoArgs {
+    /// Scene file (.obj, .gltf, .glb); '-', 'default' or nothing for the default scene.
+    pub scene: Option<String>,
+    /// Print one JSON document instead of the tree.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A pixel of a `--pixel=X,Y` query (column X from the left, row Y from the top).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PixelArg {
+    /// Column, 0 at the left.
+    pub x: i64,
+    /// Row, 0 at the top.
+    pub y: i64,
+}
+
+/// A viewport size from `--size WxH`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SizeArg {
+    /// Width in pixels (>= 1).
+    pub width: u32,
+    /// Height in pixels (>= 1).
+    pub height: u32,
+}
+
+/// One query of `riss pick`: an index into [`PickArgs::rays`] or [`PickArgs::pixels`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum QueryRef {
+    /// The n-th `--ray`.
+    Ray(usize),
+    /// The n-th `--pixel`.
+    Pixel(usize),
+}
+
+/// Arguments of `riss pick`.
+#[derive(Debug, Clone, Args)]
+pub struct PickArgs {
+    /// Scene file (.obj, .gltf, .glb); '-' or 'default' for the default scene.
+    pub scene: String,
+    /// A world-space ray: origin and direction (any length but zero).
+    #[arg(
+        long = "ray",
+        value_name = "OX,OY,OZ,DX,DY,DZ",
+        value_parser = parse_ray,
+        allow_hyphen_values = true
+    )]
+    pub rays: Vec<Ray>,
+    /// The view of --pixel queries: top, bottom, front, back, side, left or persp.
+    #[arg(long, value_name = "VIEW", requires = "pixels")]
+    pub view: Option<ViewKind>,
+    /// The viewport size of --pixel queries, e.g. 800x600.
+    #[arg(long, value_name = "WxH", value_parser = parse_size, requires = "pixels")]
+    pub size: Option<SizeArg>,
+    /// A pixel of the view (column, row from the top left); its centre is picked.
+    #[arg(
+        long = "pixel",
+        value_name = "X,Y",
+        value_parser = parse_pixel,
+        allow_hyphen_values = true,
+        requires_all = ["view", "size"]
+    )]
+    pub pixels: Vec<PixelArg>,
+    /// Also list every hit along each ray, sorted by distance.
+    #[arg(long)]
+    pub all: bool,
+    /// Answer pixel queries from the GPU select buffer (ids and depth) instead of the ray.
+    #[arg(long)]
+    pub gpu: bool,
+    /// The order the queries were given in (filled by [`parse`]); when it does not
+    /// match `rays` and `pixels`, the rays come first.
+    #[arg(skip)]
+    pub order: Vec<QueryRef>,
+}
+
+impl PickArgs {
+    /// The queries in the order they were given.
+    pub fn queries(&self) -> Vec<QueryRef> {
+        let rays = self
+            .order
+            .iter()
+            .filter(|q| matches!(q, QueryRef::Ray(_)))
+            .count();
+        if self.order.len() == self.rays.len() + self.pixels.len() && rays == self.rays.len() {
+            return self.order.clone();
+        }
+        (0..self.rays.len())
+            .map(QueryRef::Ray)
+            .chain((0..self.pixels.len()).map(QueryRef::Pixel))
+            .collect()
+    }
+}
+
+fn parse_numbers<const N: usize>(text: &str, what: &str) -> Result<[f64; N], String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != N {
+        return Err(format!(
+            "expected {N} comma-separated numbers ({what}), got {}",
+            parts.len()
+        ));
+    }
+    let mut values = [0.0; N];
+    for (value, part) in values.iter_mut().zip(&parts) {
+        let parsed: f64 = part
+            .parse()
+            .map_err(|_| format!("{part:?} is not a number"))?;
+        if !parsed.is_finite() {
+            return Err(format!("{part:?} is not a finite number"));
+        }
+        *value = parsed;
+    }
+    Ok(values)
+}
+
+/// Parses `OX,OY,OZ,DX,DY,DZ` into a ray (direction normalized). Errors for a count other
+/// than six, a non-number, a non-finite number, or a zero direction.
+pub fn parse_ray(text: &str) -> Result<Ray, String> {
+    let [ox, oy, oz, dx, dy, dz] = parse_numbers::<6>(text, "OX,OY,OZ,DX,DY,DZ")?;
+    let direction = DVec3::new(dx, dy, dz);
+    Ray::new(DVec3::new(ox, oy, oz), direction)
+        .map_err(|e| format!("direction ({dx}, {dy}, {dz}) cannot be normalized: {e}"))
+}
+
+/// Parses `X,Y` (whole numbers; negative ones parse and are then outside any viewport).
+pub fn parse_pixel(text: &str) -> Result<PixelArg, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [x, y] = parts.as_slice() else {
+        return Err(format!(
+            "expected X,Y (two whole numbers), got {} values",
+            parts.len()
+        ));
+    };
+    let number = |s: &str| {
+        s.parse::<i64>()
+            .map_err(|_| format!("{s:?} is not a whole number of pixels"))
+    };
+    Ok(PixelArg {
+        x: number(x)?,
+        y: number(y)?,
+    })
+}
+
+/// Parses `WxH` (also `W,H`), both at least 1.
+pub fn parse_size(text: &str) -> Result<SizeArg, String> {
+    let Some((w, h)) = text.split_once(['x', 'X', ',']) else {
+        return Err(format!("expected WxH such as 800x600, got {text:?}"));
+    };
+    let number = |s: &str| match s.trim().parse::<u32>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(format!(
+            "{:?} is not a size in pixels (a whole number >= 1)",
+            s.trim()
+        )),
+    };
+    Ok(SizeArg {
+        width: number(w)?,
+        height: number(h)?,
+    })
+}
+
+/// Parses a command line (the first item is the program name). `--help` and `--version`
+/// come back as a [`clap::Error`] whose [`clap::Error::use_stderr`] is false.
+pub fn parse<I, T>(args: I) -> Result<Cli, clap::Error>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let matches = Cli::command().try_get_matches_from(args)?;
+    let mut cli = Cli::from_arg_matches(&matches).map_err(|e| e.format(&mut Cli::command()))?;
+    if let (Some(Command::Pick(pick)), Some(sub)) =
+        (&mut cli.command, matches.subcommand_matches("pick"))
+    {
+        let mut order: Vec<(usize, QueryRef)> = Vec::new();
+        if let Some(indices) = sub.indices_of("rays") {
+            order.extend(indices.enumerate().map(|(n, at)| (at, QueryRef::Ray(n))));
+        }
+        if let Some(indices) = sub.indices_of("pixels") {
+            order.extend(indices.enumerate().map(|(n, at)| (at, QueryRef::Pixel(n))));
+        }
+        order.sort_by_key(|&(at, _)| at);
+        pick.order = order.into_iter().map(|(_, q)| q).collect();
+    }
+    Ok(cli)
+}
+
+/// Arguments of `riss convert`.
+#[derive(Debug, Args)]
+pub struct ConvertArgs {
+    /// The scene to read (`.obj`, `.gltf`, `.glb`; `-` or `default` for the default scene).
+    pub input: String,
+    /// The file to write; its extension picks the format (`.glb`, `.gltf`, `.obj` with an
+    /// `.mtl` beside it). Written crash-safely: a failure leaves any old file as it was.
+    pub output: PathBuf,
+    /// For OBJ output: write every node's vertices in its local frame instead of world
+    /// coordinates.
+    #[arg(long)]
+    pub local: bool,
+}
+
+/// Which views `riss render` draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ViewChoice {
+    /// The 2x2 layout ([`LAYOUT_2X2`]).
+    All,
+    /// One view filling the image.
+    One(ViewKind),
+}
+
+/// Parses `all` or a view name ([`ViewKind`]'s names).
+pub fn parse_view_choice(text: &str) -> Result<ViewChoice, String> {
+    if text.trim().eq_ignore_ascii_case("all") {
+        return Ok(ViewChoice::All);
+    }
+    text.parse::<ViewKind>()
+        .map(ViewChoice::One)
+        .map_err(|e| format!("{e}, or all"))
+}
+
+/// `--mode`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ModeArg {
+    /// Lit triangles with feature edges.
+    Shaded,
+    /// Every triangle edge.
+    Wireframe,
+    /// See-through triangles with their edges.
+    Xray,
+}
+
+/// `--shading`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ShadingArg {
+    /// Interpolated vertex normals.
+    Smooth,
+    /// One normal per triangle.
+    Flat,
+}
+
+/// Arguments of `riss render`.
+#[derive(Debug, Clone, Args)]
+pub struct RenderArgs {
+    /// Scene file (.obj, .gltf, .glb); '-' or 'default' for the default scene.
+    pub scene: String,
+    /// The PNG to write.
+    #[arg(long, value_name = "FILE.png")]
+    pub out: PathBuf,
+    /// all (2x2: front, side / top, persp) or one of top, bottom, front, back, side,
+    /// left, persp.
+    #[arg(long, value_name = "VIEW", default_value = "all", value_parser = parse_view_choice)]
+    pub view: ViewChoice,
+    /// Image size in pixels.
+    #[arg(long, value_name = "WxH", default_value = "1600x1200", value_parser = parse_size)]
+    pub size: SizeArg,
+    /// How triangles are drawn.
+    #[arg(long, value_enum, default_value_t = ModeArg::Shaded)]
+    pub mode: ModeArg,
+    /// How normals are computed for lighting.
+    #[arg(long, value_enum, default_value_t = ShadingArg::Smooth)]
+    pub shading: ShadingArg,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+
+    #[test]
+    fn rays_parse_with_negative_numbers_and_are_normalized() {
+        let ray = parse_ray("-1,0,-2.5,3,0,-4").unwrap();
+        assert_eq!(ray.origin(), DVec3::new(-1.0, 0.0, -2.5));
+        assert!(
+            ray.direction()
+                .abs_diff_eq(DVec3::new(0.6, 0.0, -0.8), 1e-15)
+        );
+        assert!(parse_ray(" 1, 2, 3, 0, 0, 1e-3 ").is_ok());
+    }
+
+    #[test]
+    fn bad_rays_are_refused() {
+        assert!(parse_ray("0,0,0,0,0,0").unwrap_err().contains("direction"));
+        assert!(parse_ray("1,2,3").unwrap_err().contains("6"));
+        assert!(parse_ray("1,2,3,4,5,6,7").is_err());
+        assert!(parse_ray("1,2,x,4,5,6").unwrap_err().contains("\"x\""));
+        assert!(parse_ray("1,2,inf,4,5,6").is_err());
+        assert!(parse_ray("1,2,NaN,4,5,6").is_err());
+        assert!(parse_ray("").is_err());
+    }
+
+    #[test]
+    fn pixels_and_sizes_parse() {
+        assert_eq!(parse_pixel("3,-4"), Ok(PixelArg { x: 3, y: -4 }));
+        assert!(parse_pixel("3").is_err());
+        assert!(parse_pixel("3.5,1").is_err());
+        assert_eq!(
+            parse_size("800x600"),
+            Ok(SizeArg {
+                width: 800,
+                height: 600
+            })
+        );
+        assert_eq!(
+            parse_size("8X6"),
+            Ok(SizeArg {
+                width: 8,
+                height: 6
+            })
+        );
+        assert!(parse_size("0x600").is_err());
+        assert!(parse_size("800").is_err());
+        assert!(parse_size("-8x6").is_err());
+    }
+
+    #[test]
+    fn queries_keep_their_command_line_order() {
+        let cli = parse([
+            "riss",
+            "pick",
+            "-",
+            "--pixel=1,2",
+            "--ray=0,0,0,1,0,0",
+            "--view",
+            "top",
+            "--pixel",
+            "3,4",
+            "--size",
+            "10x10",
+            "--ray",
+            "-1,0,0,0,0,1",
+        ])
+        .unwrap();
+        let Some(Command::Pick(pick)) = cli.command else {
+            panic!("pick expected")
+        };
+        assert_eq!(
+            pick.queries(),
+            [
+                QueryRef::Pixel(0),
+                QueryRef::Ray(0),
+                QueryRef::Pixel(1),
+                QueryRef::Ray(1)
+            ]
+        );
+        assert_eq!(pick.rays[1].origin(), DVec3::new(-1.0, 0.0, 0.0));
+        assert_eq!(pick.view, Some(ViewKind::Top));
+    }
+
+    #[test]
+    fn pixel_queries_need_view_and_size() {
+        assert!(parse(["riss", "pick", "-", "--pixel=1,2"]).is_err());
+        assert!(parse(["riss", "pick", "-", "--pixel=1,2", "--view=top"]).is_err());
+        assert!(parse(["riss", "pick", "-", "--view=top", "--size=3x3"]).is_err());
+        assert!(
+            parse([
+                "riss",
+                "pick",
+                "-",
+                "--pixel=1,2",
+                "--view=diag",
+                "--size=3x3"
+            ])
+            .is_err()
+        );
+        assert!(
+            parse(["riss", "pick", "--ray=0,0,0,1,0,0"]).is_err(),
+            "SCENE is required"
+        );
+    }
+}
