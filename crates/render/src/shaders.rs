@@ -1,17 +1,17 @@
-//! The WGSL sources (`shaders/*.wgsl` at the workspace root, compiled in). Each module
+//! The WGSL sources (`crates/render/shaders/*.wgsl`, compiled in). Each module
 //! the renderer builds is `common.wgsl` followed by one pipeline family's file.
 
 /// Declarations shared by every module (structs, bindings, helpers).
-pub const COMMON: &str = include_str!("../../../shaders/common.wgsl");
+pub const COMMON: &str = include_str!("../shaders/common.wgsl");
 /// Triangles and edges.
-pub const MESH: &str = include_str!("../../../shaders/mesh.wgsl");
+pub const MESH: &str = include_str!("../shaders/mesh.wgsl");
 /// The grid and world axes of orthographic views.
-pub const GRID: &str = include_str!("../../../shaders/grid.wgsl");
+pub const GRID: &str = include_str!("../shaders/grid.wgsl");
 /// Screen-space overlays.
-pub const OVERLAY: &str = include_str!("../../../shaders/overlay.wgsl");
+pub const OVERLAY: &str = include_str!("../shaders/overlay.wgsl");
 /// Copies a target into another pass ([`crate::Blitter`]); stands alone, without
 /// `common.wgsl`.
-pub const BLIT: &str = include_str!("../../../shaders/blit.wgsl");
+pub const BLIT: &str = include_str!("../shaders/blit.wgsl");
 
 fn with_common(source: &str) -> String {
     format!("{COMMON}\n{source}")
