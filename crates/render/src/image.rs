@@ -1,12 +1,9 @@
-//! Images read back from the GPU: colour (RGBA8, sRGB) and the select buffer (ids and
-//! depth), PNG files, and a tolerant comparison for golden tests.
+//! Colour images (RGBA8, sRGB) as read back from the GPU, PNG files, and a tolerant
+//! comparison for golden tests.
 
 use std::io::{BufRead, Seek, Write};
 
-use glam::{DMat4, DVec3};
-use riss_math::{Camera, DepthRange, PickId, viewport::unproject_with_inverse};
-
-use crate::{PixelRect, RenderError};
+use crate::RenderError;
 
 /// An 8-bit RGBA image, rows from the top, sRGB-encoded (as PNG stores it).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -126,116 +123,4 @@ pub struct ImageDiff {
     pub max_channel_difference: u8,
     /// The mean over pixels of the largest channel difference.
     pub mean_channel_difference: f64,
-}
-
-/// The select buffer read back: `[node + 1, triangle]` per pixel
-/// ([`PickId::to_rg32`]; 0 in the first channel is the background) and the window depth
-/// of the surface in [0, 1] (1 for the background).
-#[derive(Debug, Clone, PartialEq)]
-pub struct PickImage {
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-    /// Row by row.
-    pub ids: Vec<[u32; 2]>,
-    /// Row by row, window depth (z in [0, 1] of the view's `_zo` projection), without
-    /// the depth bias that pushes triangles behind their edges.
-    pub depth: Vec<f32>,
-}
-
-impl PickImage {
-    /// The raw id pair at (x, y), `None` outside the image.
-    pub fn raw(&self, x: u32, y: u32) -> Option<[u32; 2]> {
-        (x < self.width && y < self.height)
-            .then(|| self.ids[y as usize * self.width as usize + x as usize])
-    }
-
-    /// The pick id at (x, y): `None` for the background or outside the image.
-    pub fn id(&self, x: u32, y: u32) -> Option<PickId> {
-        self.raw(x, y).and_then(PickId::from_rg32)
-    }
-
-    /// The window depth at (x, y) (1 for the background), `None` outside the image.
-    pub fn depth_at(&self, x: u32, y: u32) -> Option<f32> {
-        (x < self.width && y < self.height)
-            .then(|| self.depth[y as usize * self.width as usize + x as usize])
-    }
-}
-
-/// A view as it was rendered: its rectangle and the f64 matrices its pixels came from.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RenderedView {
-    /// The view's rectangle in the target.
-    pub rect: PixelRect,
-    /// Its camera.
-    pub camera: Camera,
-    /// clip_from_world for the rectangle's aspect, z in [0, 1].
-    pub clip_from_world: DMat4,
-    /// Its inverse.
-    pub world_from_clip: DMat4,
-}
-
-impl RenderedView {
-    /// The world point seen at pixel (x, y) with window depth `depth`: the pixel's centre
-    /// (x + 0.5, y + 0.5) and the depth unprojected with the f64 inverse of
-    /// clip_from_world ([`unproject_with_inverse`], z in [0, 1]).
-    pub fn unproject(&self, x: u32, y: u32, depth: f32) -> Option<DVec3> {
-        let window = DVec3::new(f64::from(x) + 0.5, f64::from(y) + 0.5, f64::from(depth));
-        unproject_with_inverse(
-            window,
-            &self.world_from_clip,
-            &self.rect.viewport(),
-            DepthRange::ZeroToOne,
-        )
-    }
-}
-
-/// What the select buffer says about one pixel.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GpuPick {
-    /// The index of the view the pixel belongs to.
-    pub view: usize,
-    /// The node and triangle.
-    pub id: PickId,
-    /// The window depth.
-    pub depth: f32,
-    /// The depth unprojected to world space (f64).
-    pub point_world: DVec3,
-}
-
-/// An offscreen render read back: the image, the select buffer and the views.
-#[derive(Debug, Clone)]
-pub struct Frame {
-    /// The colour image.
-    pub image: RgbaImage,
-    /// Ids and depth.
-    pub picks: PickImage,
-    /// The views in the order they were given.
-    pub views: Vec<RenderedView>,
-    /// What each view drew.
-    pub stats: crate::RenderStats,
-}
-
-impl Frame {
-    /// The index of the view whose rectangle contains pixel (x, y) (the last one, if
-    /// rectangles overlap).
-    pub fn view_at(&self, x: u32, y: u32) -> Option<usize> {
-        self.views.iter().rposition(|v| v.rect.contains(x, y))
-    }
-
-    /// The select buffer at pixel (x, y), with the depth unprojected in that pixel's view.
-    /// `None` for the background or a pixel outside every view.
-    pub fn pick(&self, x: u32, y: u32) -> Option<GpuPick> {
-        let view = self.view_at(x, y)?;
-        let id = self.picks.id(x, y)?;
-        let depth = self.picks.depth_at(x, y)?;
-        let point_world = self.views[view].unproject(x, y, depth)?;
-        Some(GpuPick {
-            view,
-            id,
-            depth,
-            point_world,
-        })
-    }
 }

@@ -60,24 +60,33 @@
 //! ```
 
 mod blit;
+mod device;
 mod draw;
+mod encode;
 mod gpu;
 mod grid;
 mod image;
 mod mesh;
+mod overlay;
+mod pipelines;
+mod plan;
+mod readback;
 mod renderer;
 pub mod shaders;
+mod target;
+mod uniforms;
 
 pub use blit::Blitter;
+pub use device::{HEADLESS_COLOR_FORMAT, HeadlessOptions};
 pub use draw::{DrawItem, DrawList, Overlays, PixelRect, RenderMode, Shading, TriangleBits, View};
 pub use gpu::STRUCT_SIZES;
 pub use grid::{GridSpacing, MIN_LINE_PIXELS, grid_spacing};
-pub use image::{Frame, GpuPick, ImageDiff, PickImage, RenderedView, RgbaImage};
+pub use image::{ImageDiff, RgbaImage};
 pub use mesh::{DEFAULT_CREASE_ANGLE, GpuMesh, MeshData, MeshEdges, extract_edges};
-pub use renderer::{
-    DEPTH_FORMAT, HEADLESS_COLOR_FORMAT, HeadlessOptions, ID_FORMAT, PICK_DEPTH_FORMAT,
-    RenderStats, Renderer, Target, ViewStats,
-};
+pub use plan::{RenderStats, ViewStats};
+pub use readback::{Frame, GpuPick, PickImage, RenderedView};
+pub use renderer::Renderer;
+pub use target::{DEPTH_FORMAT, ID_FORMAT, PICK_DEPTH_FORMAT, Target};
 
 /// Why rendering failed.
 #[derive(Debug, thiserror::Error)]
