@@ -1,7 +1,16 @@
 //! Drawing a rendered [`Target`]'s colour into someone else's render pass: the editor
 //! shows each view inside egui's pass this way (an egui paint callback).
 
-use crate::{RenderError, Target};
+use crate::pipelines::PipelineShaders;
+use crate::{RenderError, Target, shaders};
+
+/// The blit pipeline's shaders (listed with the others by [`crate::pipelines::all`]).
+pub(crate) const PIPELINE: PipelineShaders = PipelineShaders {
+    label: "riss blit",
+    module: shaders::BLIT_MODULE,
+    vertex_entry: "vs_blit",
+    fragment_entry: "fs_blit",
+};
 
 /// A pipeline that copies a target's colour texture into the viewport of a render pass
 /// whose colour attachment has `format` (no depth, one sample: egui's pass).
@@ -17,8 +26,8 @@ impl Blitter {
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Result<Self, RenderError> {
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("riss blit"),
-            source: wgpu::ShaderSource::Wgsl(crate::shaders::BLIT.into()),
+            label: Some(PIPELINE.module.label),
+            source: wgpu::ShaderSource::Wgsl(PIPELINE.module.source().into()),
         });
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("riss blit"),
@@ -47,11 +56,11 @@ impl Blitter {
             immediate_size: 0,
         });
         let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("riss blit"),
+            label: Some(PIPELINE.label),
             layout: Some(&pipeline_layout),
             vertex: wgpu::VertexState {
                 module: &module,
-                entry_point: Some("vs_blit"),
+                entry_point: Some(PIPELINE.vertex_entry),
                 compilation_options: wgpu::PipelineCompilationOptions::default(),
                 buffers: &[],
             },
@@ -60,7 +69,7 @@ impl Blitter {
             multisample: wgpu::MultisampleState::default(),
             fragment: Some(wgpu::FragmentState {
                 module: &module,
-                entry_point: Some("fs_blit"),
+                entry_point: Some(PIPELINE.fragment_entry),
                 compilation_options: wgpu::PipelineCompilationOptions::default(),
                 targets: &[Some(wgpu::ColorTargetState {
                     format,

@@ -1,7 +1,7 @@
 //! Pass encoding: one render pass over the whole target that clears it and draws every
 //! view of a [`Plan`] into its rectangle, in the order its mode needs.
 
-use crate::pipelines::Pipelines;
+use crate::pipelines::{Kind, Pipelines};
 use crate::plan::{Plan, PlannedDraw};
 use crate::target::Target;
 use crate::uniforms::{RecordOffsets, Uniforms};
@@ -94,7 +94,7 @@ pub(crate) fn encode_views(
         let records = |draw: &PlannedDraw| [offsets.draw(draw.record), view_at];
         let grid = |pass: &mut wgpu::RenderPass<'_>| {
             if view.grid {
-                pass.set_pipeline(&p.grid);
+                pass.set_pipeline(p.get(Kind::Grid));
                 pass.set_bind_group(1, group, &[0, view_at]);
                 pass.draw(0..3, 0..1);
             }
@@ -102,24 +102,47 @@ pub(crate) fn encode_views(
         let draws = &view.draws;
         match view.mode {
             RenderMode::Shaded => {
-                draw_triangles(&mut pass, &p.triangles, list, draws, group, records);
-                draw_edges(&mut pass, &p.edges, list, draws, false, group, records);
+                draw_triangles(
+                    &mut pass,
+                    p.get(Kind::Triangles),
+                    list,
+                    draws,
+                    group,
+                    records,
+                );
+                draw_edges(
+                    &mut pass,
+                    p.get(Kind::Edges),
+                    list,
+                    draws,
+                    false,
+                    group,
+                    records,
+                );
                 grid(&mut pass);
             }
             RenderMode::Wireframe | RenderMode::XRay => {
                 // The grid first: the surfaces that follow are invisible (or
                 // see-through) and must not hide it.
                 grid(&mut pass);
-                let id_only = &p.triangles_id_only;
+                let id_only = p.get(Kind::TrianglesIdOnly);
                 draw_triangles(&mut pass, id_only, list, draws, group, records);
                 let all = view.mode == RenderMode::Wireframe;
                 if view.mode == RenderMode::XRay {
-                    let xray = &p.triangles_xray;
+                    let xray = p.get(Kind::TrianglesXray);
                     draw_triangles(&mut pass, xray, list, draws, group, records);
                 }
-                let hidden = &p.edges_hidden;
+                let hidden = p.get(Kind::EdgesHidden);
                 draw_edges(&mut pass, hidden, list, draws, all, group, records);
-                draw_edges(&mut pass, &p.edges, list, draws, all, group, records);
+                draw_edges(
+                    &mut pass,
+                    p.get(Kind::Edges),
+                    list,
+                    draws,
+                    all,
+                    group,
+                    records,
+                );
             }
         }
         if !view.overlay.is_empty() {
@@ -133,7 +156,7 @@ pub(crate) fn encode_views(
                 0.0,
                 1.0,
             );
-            pass.set_pipeline(&p.overlay);
+            pass.set_pipeline(p.get(Kind::Overlay));
             pass.set_bind_group(1, group, &[0, view_at]);
             pass.set_vertex_buffer(0, uniforms.overlay_vertices().slice(..));
             pass.draw(view.overlay.clone(), 0..1);

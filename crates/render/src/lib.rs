@@ -68,7 +68,7 @@ mod grid;
 mod image;
 mod mesh;
 mod overlay;
-mod pipelines;
+pub mod pipelines;
 mod plan;
 mod readback;
 mod renderer;
