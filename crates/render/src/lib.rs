@@ -74,6 +74,8 @@ mod readback;
 mod renderer;
 pub mod shaders;
 mod target;
+#[cfg(test)]
+mod test_support;
 mod uniforms;
 
 pub use blit::Blitter;

@@ -178,6 +178,29 @@ impl GpuMesh {
     }
 }
 
+#[cfg(test)]
+impl GpuMesh {
+    /// A mesh with a triangle count and a box but no GPU buffers, for the tests of the
+    /// CPU planning (culling, records, overlays); drawing it draws nothing.
+    pub(crate) fn without_buffers(renderer: u64, triangle_count: u32, local_aabb: Aabb) -> Self {
+        Self {
+            buffers: Arc::new(MeshBuffers {
+                id: NEXT_MESH_ID.fetch_add(1, Ordering::Relaxed),
+                renderer,
+                vertices: None,
+                triangles: None,
+                feature_edges: None,
+                all_edges: None,
+                vertex_count: 0,
+                triangle_count,
+                feature_edge_count: 0,
+                edge_count: 0,
+                local_aabb,
+            }),
+        }
+    }
+}
+
 fn buffer_with(
     device: &wgpu::Device,
     label: &str,

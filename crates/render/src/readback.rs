@@ -282,3 +282,92 @@ fn read_texture(
     buffer.unmap();
     Ok(data)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_support::{bare_view, front};
+
+    /// A 40x20 frame of two views side by side, Front views centred on x = 0 and x = 100,
+    /// with `ids` and `depth` at the given pixels (everything else background).
+    fn frame(hits: &[(u32, u32, PickId, f32)]) -> Frame {
+        let (width, height) = (40, 20);
+        let views = [
+            bare_view(front(DVec3::ZERO, 2.0), PixelRect::new(0, 0, 20, 20)),
+            bare_view(
+                front(DVec3::new(100.0, 0.0, 0.0), 2.0),
+                PixelRect::new(20, 0, 20, 20),
+            ),
+        ];
+        let mut picks = PickImage {
+            width,
+            height,
+            ids: vec![[0, 0]; 800],
+            depth: vec![1.0; 800],
+        };
+        for &(x, y, id, depth) in hits {
+            let i = (y * width + x) as usize;
+            picks.ids[i] = id.to_rg32().unwrap();
+            picks.depth[i] = depth;
+        }
+        Frame {
+            image: RgbaImage {
+                width,
+                height,
+                data: vec![0; 3200],
+            },
+            picks,
+            views: rendered_views(&views).unwrap(),
+            stats: RenderStats::default(),
+        }
+    }
+
+    #[test]
+    fn a_pick_unprojects_the_pixel_depth_in_the_view_it_lies_in() {
+        let id = PickId {
+            node: 3,
+            triangle: 17,
+        };
+        let frame = frame(&[(5, 12, id, 0.25), (25, 12, id, 0.25)]);
+        let left = frame.pick(5, 12).unwrap();
+        let right = frame.pick(25, 12).unwrap();
+        assert_eq!((left.view, left.id, left.depth), (0, id, 0.25));
+        assert_eq!(right.view, 1);
+        // Ten pixels per unit: pixel centre (5.5, 12.5) is 0.45 left of and 0.25 below
+        // the centre; depth 0.25 of near 0.1 .. far 100 from the eye at z = 10.
+        let z = 10.0 - (0.1 + 0.25 * (100.0 - 0.1));
+        for (pick, centre_x) in [(left, 0.0), (right, 100.0)] {
+            let expected = DVec3::new(centre_x - 0.45, -0.25, z);
+            assert!(
+                (pick.point_world - expected).length() < 1e-6,
+                "{} vs {expected}",
+                pick.point_world
+            );
+            // And it projects back to the pixel's centre at its depth.
+            let view = &frame.views[pick.view];
+            let window = riss_math::project(
+                pick.point_world,
+                &view.clip_from_world,
+                &view.rect.viewport(),
+                DepthRange::ZeroToOne,
+            )
+            .unwrap();
+            let x = if pick.view == 0 { 5.5 } else { 25.5 };
+            assert!(
+                (window - DVec3::new(x, 12.5, 0.25)).length() < 1e-9,
+                "{window}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_background_and_pixels_outside_every_view_pick_nothing() {
+        let frame = frame(&[]);
+        assert_eq!(frame.pick(5, 5), None);
+        assert_eq!(frame.view_at(5, 5), Some(0));
+        assert_eq!(frame.view_at(39, 19), Some(1));
+        assert_eq!(frame.view_at(40, 0), None);
+        assert_eq!(frame.pick(40, 0), None);
+        assert_eq!(frame.picks.raw(0, 20), None);
+    }
+}

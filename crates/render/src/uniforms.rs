@@ -465,3 +465,177 @@ fn create_record_group(
         ],
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use bytemuck::Zeroable;
+    use glam::Vec3;
+    use riss_math::{Plane, Projection};
+
+    use super::*;
+    use crate::test_support::{bare_view, front};
+    use crate::{Overlays, PixelRect};
+
+    fn record_of(view: &View) -> ViewRecord {
+        view_record(view, &ViewMatrices::new(view).unwrap())
+    }
+
+    #[test]
+    fn the_section_plane_moves_into_view_space() {
+        let mut view = bare_view(
+            front(DVec3::new(3.0, -1.0, 2.0), 4.0),
+            PixelRect::full(64, 32),
+        );
+        view.camera.eye = DVec3::new(7.0, 4.0, 9.0);
+        let plane = Plane::from_normal_d(DVec3::new(1.0, 1.0, -0.5), 1.5).unwrap();
+        view.section = Some(plane);
+        let m = ViewMatrices::new(&view).unwrap();
+        let [x, y, z, d] = view_record(&view, &m).clip_plane.map(f64::from);
+        for point in [
+            DVec3::ZERO,
+            DVec3::new(2.0, -3.0, 0.5),
+            DVec3::new(-10.0, 4.0, 7.0),
+        ] {
+            let in_view = m.view_from_world.transform_point3(point);
+            let distance = DVec3::new(x, y, z).dot(in_view) - d;
+            assert!(
+                (distance - plane.signed_distance(point)).abs() < 1e-5,
+                "{point}: {distance} vs {}",
+                plane.signed_distance(point)
+            );
+        }
+        view.section = None;
+        assert_eq!(record_of(&view).clip_plane, [0.0; 4]);
+    }
+
+    #[test]
+    fn an_orthographic_record_holds_its_grid_and_the_world_axes_in_its_plane() {
+        // 10 pixels per unit: minor lines every 2 units, major every 20.
+        let view = View {
+            mode: RenderMode::Wireframe,
+            shading: Shading::Flat,
+            ..View::new(
+                front(DVec3::new(3.0, 24.0, 0.0), 10.0),
+                PixelRect::new(5, 6, 200, 100),
+            )
+        };
+        let record = record_of(&view);
+        assert_eq!(record.rect, [5.0, 6.0, 200.0, 100.0]);
+        assert_eq!(record.flags, [1, 1, VIEW_ORTHOGRAPHIC, 1]);
+        // The centre modulo the major spacing, and the half extents (aspect 2).
+        assert_eq!(record.grid_fine, [3.0, 4.0, 10.0, 5.0]);
+        assert_eq!(record.grid_coarse, [3.0, 24.0, 2.0, 20.0]);
+        // X and Y lie in the Front view's plane; Z points at the viewer.
+        assert_eq!(record.axis_x, [1.0, 0.0, 1.0, 0.0]);
+        assert_eq!(record.axis_y, [0.0, 1.0, 1.0, 0.0]);
+        assert_eq!(record.axis_z, [0.0, 0.0, 0.0, 0.0]);
+        assert_eq!(record.params, [GRID_DEPTH as f32, 10.0, 0.0, 0.0]);
+        assert_eq!(record.floor_forward, [0.0; 4]);
+        let light = Vec3::from_slice(&record.light[..3]);
+        assert!((light.length() - 1.0).abs() < 1e-6 && light.z > 0.0);
+
+        let no_axes = View {
+            overlays: Overlays {
+                axes: false,
+                grid: false,
+                ..Overlays::default()
+            },
+            ..view
+        };
+        let record = record_of(&no_axes);
+        assert_eq!(record.flags[3], 0);
+        assert_eq!(record.axis_x, [0.0; 4]);
+    }
+
+    #[test]
+    fn a_perspective_record_holds_the_floor_grid_for_the_focus_distance() {
+        let eye = DVec3::new(31.0, 5.0, -47.0);
+        let camera = riss_math::Camera {
+            eye,
+            center: DVec3::new(28.0, 1.0, -47.0),
+            up: DVec3::Y,
+            projection: Projection::Perspective {
+                fovy: 60f64.to_radians(),
+                near: 0.1,
+                far: 1000.0,
+            },
+        };
+        let view = View::new(camera, PixelRect::full(160, 100));
+        let record = record_of(&view);
+        let focus = 5.0;
+        let pixels_per_unit = 100.0 / (2.0 * focus * 30f64.to_radians().tan());
+        let spacing = grid_spacing(pixels_per_unit).unwrap();
+        assert_eq!(record.flags[2], 0);
+        assert_eq!(
+            record.params,
+            [GRID_DEPTH as f32, pixels_per_unit as f32, 0.0, 0.0]
+        );
+        assert_eq!(record.floor_forward[3], (focus * 20.0) as f32);
+        assert_eq!(record.floor_right[3], spacing.minor as f32);
+        assert_eq!(record.floor_up[3], spacing.major as f32);
+        assert_eq!(record.floor_eye_exact, [31.0, 5.0, -47.0, 0.0]);
+        // The eye wrapped into one major cell horizontally (f32 keeps it small).
+        let wrapped = |v: f64| v.rem_euclid(spacing.major) as f32;
+        assert_eq!(record.floor_eye, [wrapped(31.0), 5.0, wrapped(-47.0), 0.0]);
+        assert_eq!(record.grid_fine, [0.0; 4]);
+
+        let no_grid = View {
+            overlays: Overlays {
+                grid: false,
+                ..Overlays::default()
+            },
+            ..view
+        };
+        let record = record_of(&no_grid);
+        assert_eq!(record.params, [1.0, 0.0, 0.0, 0.0]);
+        assert_eq!(record.floor_eye_exact, [0.0; 4]);
+    }
+
+    #[test]
+    fn records_are_packed_draws_first_each_at_a_multiple_of_the_stride() {
+        let draw = |i: u32| DrawRecord {
+            ids: [i + 1, 0, 0, 0],
+            ..DrawRecord::zeroed()
+        };
+        let view = |i: u32| ViewRecord {
+            flags: [i + 10, 0, 0, 0],
+            ..ViewRecord::zeroed()
+        };
+        for stride in [256, 512] {
+            let draws = [draw(0), draw(1)];
+            let views = [view(0), view(1), view(2)];
+            let (bytes, offsets) = pack_records(&draws, &views, stride);
+            assert_eq!(bytes.len(), 5 * stride as usize);
+            for (i, record) in draws.iter().enumerate() {
+                let at = offsets.draw(i as u32) as usize;
+                assert_eq!(at, i * stride as usize);
+                let size = size_of::<DrawRecord>();
+                assert_eq!(&bytes[at..at + size], bytemuck::bytes_of(record));
+                assert!(
+                    bytes[at + size..at + stride as usize]
+                        .iter()
+                        .all(|&b| b == 0)
+                );
+            }
+            for (i, record) in views.iter().enumerate() {
+                let at = offsets.view(i) as usize;
+                assert_eq!(at, (2 + i) * stride as usize);
+                let size = size_of::<ViewRecord>();
+                assert_eq!(&bytes[at..at + size], bytemuck::bytes_of(record));
+            }
+        }
+        // Without records the buffer still holds both bound windows.
+        let (bytes, offsets) = pack_records(&[], &[], 256);
+        assert_eq!(bytes, vec![0; 512]);
+        assert_eq!(offsets.view(0), 0);
+    }
+
+    #[test]
+    fn the_shaders_encode_srgb_only_for_a_linear_target() {
+        let frame = frame_uniform(640, 480, wgpu::TextureFormat::Bgra8Unorm);
+        assert_eq!(frame.target_size, [640.0, 480.0]);
+        assert_eq!(frame.encode_srgb, 1);
+        let frame = frame_uniform(640, 480, wgpu::TextureFormat::Rgba8UnormSrgb);
+        assert_eq!(frame.encode_srgb, 0);
+    }
+}
