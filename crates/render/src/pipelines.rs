@@ -3,7 +3,7 @@
 //! writing the colour, id and pick depth targets; and, for the shader test, the list of
 //! every pipeline riss-render builds with the shader module it compiles ([`all`]).
 //!
-//! Each view pipeline is one [`Kind`] with one [`Spec`]: building and the list both read
+//! Each view pipeline is one `Kind` with one `Spec`: building and the list both read
 //! the specs, so a pipeline that is dropped from the renderer drops out of the list too.
 
 use crate::gpu::{self, OverlayVertex};
