@@ -46,7 +46,7 @@ use riss_math::{Ray, WatertightRay, ray_triangle_chapter};
 use riss_scene::Scene;
 use std::hint::black_box;
 
-/// The reinsertion batch ratio riss's `Mesh` builds with (crates/scene/src/mesh.rs).
+/// The reinsertion batch ratio riss's `Mesh` builds with (crates/scene/src/bvh.rs).
 const RISS_REINSERTION: f32 = 0.05;
 /// Rays per batch for the BVH methods.
 const RAYS: usize = 10_000;

@@ -88,7 +88,7 @@ fn bvh_phases(scene: &Scene) {
         })
         .collect();
     let t_boxes = Instant::now();
-    // riss's `bvh_build_is_safe` (crates/scene/src/mesh.rs): coordinates in range and at
+    // riss's `bvh_build_is_safe` (crates/scene/src/bvh.rs): coordinates in range and at
     // most 1024 boxes sharing a centre, counted in a HashMap.
     let mut centres: std::collections::HashMap<[u32; 3], usize> =
         std::collections::HashMap::with_capacity(boxes.len());

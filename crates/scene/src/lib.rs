@@ -12,6 +12,7 @@
 //! - Importers for OBJ and glTF ([`import`]), triangle selection ([`selection`]), and
 //!   saving: glTF/GLB scene files, OBJ export, crash-safe writes and autosave ([`persist`]).
 
+mod bvh;
 pub mod import;
 mod mesh;
 pub mod persist;

@@ -1,21 +1,11 @@
 //! Triangle meshes in local coordinates, each with its bounding box and BVH.
 
 use glam::{DVec3, Vec3, Vec3A};
-use obvhs::{
-    aabb::Aabb as BvhAabb,
-    bvh2::reinsertion::ReinsertionOptimizer,
-    cwbvh::{CwBvh, bvh2_to_cwbvh::bvh2_to_cwbvh},
-    ploc::{PlocBuilder, PlocSearchDistance, SortPrecision},
-    ray::Ray as BvhRay,
-};
+use obvhs::{aabb::Aabb as BvhAabb, cwbvh::CwBvh, ray::Ray as BvhRay};
 use riss_math::{Aabb, Ray, TriangleHit, WatertightRay};
 
 use crate::SceneError;
-
-/// obvhs's CwBvh traversal keeps a fixed stack of 32 entries and silently overwrites
-/// its top entry when it is full, which would drop hits. A BVH deeper than this is not
-/// traversed; the mesh is searched triangle by triangle instead (correct, slower).
-pub(crate) const MAX_TRAVERSAL_DEPTH: u32 = 28;
+use crate::bvh::{build_cwbvh, bvh_direction};
 
 /// Triangles at most this many: a BVH costs more than it saves.
 const BRUTE_FORCE_TRIANGLES: usize = 8;
@@ -123,26 +113,11 @@ impl Mesh {
                 )
             })
             .collect();
-        if !bvh_build_is_safe(&boxes) {
-            return None;
-        }
-        // The steps of obvhs's build_cwbvh, without its debug-build validation, which
-        // panics (rather than erring) on a BVH deeper than its traversal stack.
-        let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
-            PlocSearchDistance::Minimum,
-            &boxes,
-            (0..boxes.len() as u32).collect(),
-            SortPrecision::U64,
-            1,
-        );
-        // Reinsertion batch ratio 0.05 (obvhs's medium preset): 0.25 gave no measurable
-        // gain in traversal but cost 0.85 s more per million triangles at load.
-        ReinsertionOptimizer::default().run(&mut bvh2, 0.05, None);
-        let mut bvh = bvh2_to_cwbvh(&bvh2, 3, true, false);
+        let mut bvh = build_cwbvh(&boxes, 3)?;
         // The conversion reserves a node per primitive; keep only what is used.
         bvh.nodes.shrink_to_fit();
         bvh.primitive_indices.shrink_to_fit();
-        (cwbvh_depth(&bvh) < MAX_TRAVERSAL_DEPTH).then_some(bvh)
+        Some(bvh)
     }
 
     /// The mesh name.
@@ -290,83 +265,6 @@ impl Mesh {
             }
         });
     }
-}
-
-/// A ray direction for obvhs traversal, in f32, with negative zeros made positive:
-/// obvhs's `safe_inverse` turns -0.0 into -1/EPSILON, and its octant-ordered CwBvh box
-/// test then rejects boxes the ray passes through (a straight-down ray on a flat grid
-/// missed everything).
-pub(crate) fn bvh_direction(direction: DVec3) -> Vec3A {
-    Vec3A::new(
-        direction.x as f32 + 0.0,
-        direction.y as f32 + 0.0,
-        direction.z as f32 + 0.0,
-    )
-}
-
-/// Largest coordinate obvhs builds a BVH for: near 1e21 its build indexes out of bounds
-/// (found by fuzzing); no real model comes close to 1e12.
-const MAX_BVH_COORDINATE: f32 = 1e12;
-
-/// Most boxes allowed to share one centre: obvhs's builder recurses once per level, and
-/// many identical boxes make a chain as deep as their count (150 000 copies of one
-/// triangle overflowed the stack; 30 000 took 4 s).
-const MAX_SAME_CENTRE: usize = 1024;
-
-/// Whether obvhs can build a BVH over `boxes` without panicking, overflowing the stack
-/// or taking quadratic time. When not, the caller searches the primitives one by one,
-/// which is slow but correct.
-pub(crate) fn bvh_build_is_safe(boxes: &[BvhAabb]) -> bool {
-    let in_range = |v: Vec3A| v.is_finite() && v.abs().max_element() <= MAX_BVH_COORDINATE;
-    if !boxes.iter().all(|b| in_range(b.min) && in_range(b.max)) {
-        return false;
-    }
-    if boxes.len() <= MAX_SAME_CENTRE {
-        return true;
-    }
-    // Count equal centres by sorting 64-bit mixes of their bits (a hash map costs ten
-    // times more per million triangles; a collision could only make this conservative).
-    let mut keys: Vec<u64> = boxes
-        .iter()
-        .map(|b| {
-            let c = (b.min + b.max) * 0.5;
-            let bits = (u64::from(c.x.to_bits()) << 32 | u64::from(c.y.to_bits()))
-                ^ u64::from(c.z.to_bits()).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-            bits.wrapping_mul(0xBF58_476D_1CE4_E5B9)
-        })
-        .collect();
-    keys.sort_unstable();
-    let mut run = 1;
-    for pair in keys.windows(2) {
-        run = if pair[0] == pair[1] { run + 1 } else { 1 };
-        if run > MAX_SAME_CENTRE {
-            return false;
-        }
-    }
-    true
-}
-
-/// Depth of a CwBvh (root = 0), walked with an explicit stack.
-pub(crate) fn cwbvh_depth(bvh: &CwBvh) -> u32 {
-    if bvh.nodes.is_empty() {
-        return 0;
-    }
-    let mut max_depth = 0;
-    let mut stack = vec![(0usize, 0u32)];
-    while let Some((index, depth)) = stack.pop() {
-        max_depth = max_depth.max(depth);
-        let node = &bvh.nodes[index];
-        for child in 0..8 {
-            let meta = node.child_meta[child];
-            if meta == 0 || node.imask & (1 << child) == 0 {
-                continue;
-            }
-            let slot = (meta & 0b11111) as u32 - 24;
-            let relative = (node.imask as u32 & !(u32::MAX << slot)).count_ones();
-            stack.push((node.child_base_idx as usize + relative as usize, depth + 1));
-        }
-    }
-    max_depth
 }
 
 /// Area-weighted vertex normals of a flat index list (three per triangle); see

@@ -108,7 +108,7 @@ fn top_level_ray(ray: &Ray, top_origin: DVec3) -> obvhs::ray::Ray {
     let origin = ray.origin() - top_origin;
     obvhs::ray::Ray::new(
         Vec3A::new(origin.x as f32, origin.y as f32, origin.z as f32),
-        crate::mesh::bvh_direction(ray.direction()),
+        crate::bvh::bvh_direction(ray.direction()),
         0.0,
         f32::INFINITY,
     )

@@ -3,14 +3,10 @@
 use std::sync::Arc;
 
 use glam::{DAffine3, DVec3, Vec3A};
-use obvhs::{
-    aabb::Aabb as BvhAabb,
-    bvh2::reinsertion::ReinsertionOptimizer,
-    cwbvh::{CwBvh, bvh2_to_cwbvh::bvh2_to_cwbvh},
-    ploc::{PlocBuilder, PlocSearchDistance, SortPrecision},
-};
+use obvhs::{aabb::Aabb as BvhAabb, cwbvh::CwBvh};
 use riss_math::{Aabb, DAabb};
 
+use crate::bvh::build_cwbvh;
 use crate::{Mesh, SceneError, Transform, import::ImportedScene};
 
 /// A node's id. Ids are indices into the scene's arena and are never reused: a deleted
@@ -725,25 +721,7 @@ impl Scene {
                 BvhAabb::new(Vec3A::from(relative.min), Vec3A::from(relative.max))
             })
             .collect();
-        if !crate::mesh::bvh_build_is_safe(&boxes) {
-            self.top_level = TopLevel {
-                nodes,
-                bvh: None,
-                origin,
-            };
-            return;
-        }
-        let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
-            PlocSearchDistance::Minimum,
-            &boxes,
-            (0..boxes.len() as u32).collect(),
-            SortPrecision::U64,
-            1,
-        );
-        ReinsertionOptimizer::default().run(&mut bvh2, 0.05, None);
-        let bvh = bvh2_to_cwbvh(&bvh2, 1, true, false);
-        let bvh =
-            (crate::mesh::cwbvh_depth(&bvh) < crate::mesh::MAX_TRAVERSAL_DEPTH).then_some(bvh);
+        let bvh = build_cwbvh(&boxes, 1);
         self.top_level = TopLevel { nodes, bvh, origin };
     }
 }

@@ -175,7 +175,7 @@ fn each_importer_crasher_gives_its_expected_result() {
 
 /// Inputs that import correctly and used to make `Scene::from_imported` panic or overflow
 /// the stack inside obvhs 0.4, through `Mesh::new` / the top-level BVH (now guarded by
-/// `bvh_build_is_safe` in crates/scene/src/mesh.rs): coordinates around 1e21 or more overflow
+/// `bvh_build_is_safe` in crates/scene/src/bvh.rs): coordinates around 1e21 or more overflow
 /// obvhs's f32 BVH costs (`bvh2_to_cwbvh`: a debug assertion, or an index out of bounds
 /// in release), and tens of thousands of triangles with the same bounding box make a
 /// BVH2 as deep as the triangle count, which `bvh2_to_cwbvh` walks recursively. They

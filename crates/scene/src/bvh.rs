@@ -1,0 +1,118 @@
+//! The one BVH builder of the scene: obvhs's PLOC, reinsertion, then conversion to a
+//! CwBvh, for the triangles of a mesh and for the nodes of the top level alike, with the
+//! guards that keep obvhs from panicking or overflowing the stack on hostile input.
+
+use glam::{DVec3, Vec3A};
+use obvhs::{
+    aabb::Aabb as BvhAabb,
+    bvh2::reinsertion::ReinsertionOptimizer,
+    cwbvh::{CwBvh, bvh2_to_cwbvh::bvh2_to_cwbvh},
+    ploc::{PlocBuilder, PlocSearchDistance, SortPrecision},
+};
+
+/// obvhs's CwBvh traversal keeps a fixed stack of 32 entries and silently overwrites
+/// its top entry when it is full, which would drop hits. A BVH deeper than this is not
+/// built; the mesh (or the top level) is searched primitive by primitive instead (correct,
+/// slower).
+const MAX_TRAVERSAL_DEPTH: u32 = 28;
+
+/// Builds a CwBvh over `boxes` (primitive i is box i) with at most
+/// `max_primitives_per_leaf` primitives in a leaf; `None` when obvhs cannot build one
+/// safely ([`bvh_build_is_safe`]) or the result is deeper than its traversal can follow
+/// ([`MAX_TRAVERSAL_DEPTH`]): the caller then tests every primitive.
+pub(crate) fn build_cwbvh(boxes: &[BvhAabb], max_primitives_per_leaf: u32) -> Option<CwBvh> {
+    if !bvh_build_is_safe(boxes) {
+        return None;
+    }
+    // The steps of obvhs's build_cwbvh, without its debug-build validation, which
+    // panics (rather than erring) on a BVH deeper than its traversal stack.
+    let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
+        PlocSearchDistance::Minimum,
+        boxes,
+        (0..boxes.len() as u32).collect(),
+        SortPrecision::U64,
+        1,
+    );
+    // Reinsertion batch ratio 0.05 (obvhs's medium preset): 0.25 gave no measurable
+    // gain in traversal but cost 0.85 s more per million triangles at load.
+    ReinsertionOptimizer::default().run(&mut bvh2, 0.05, None);
+    let bvh = bvh2_to_cwbvh(&bvh2, max_primitives_per_leaf, true, false);
+    (cwbvh_depth(&bvh) < MAX_TRAVERSAL_DEPTH).then_some(bvh)
+}
+
+/// A ray direction for obvhs traversal, in f32, with negative zeros made positive:
+/// obvhs's `safe_inverse` turns -0.0 into -1/EPSILON, and its octant-ordered CwBvh box
+/// test then rejects boxes the ray passes through (a straight-down ray on a flat grid
+/// missed everything).
+pub(crate) fn bvh_direction(direction: DVec3) -> Vec3A {
+    Vec3A::new(
+        direction.x as f32 + 0.0,
+        direction.y as f32 + 0.0,
+        direction.z as f32 + 0.0,
+    )
+}
+
+/// Largest coordinate obvhs builds a BVH for: near 1e21 its build indexes out of bounds
+/// (found by fuzzing); no real model comes close to 1e12.
+const MAX_BVH_COORDINATE: f32 = 1e12;
+
+/// Most boxes allowed to share one centre: obvhs's builder recurses once per level, and
+/// many identical boxes make a chain as deep as their count (150 000 copies of one
+/// triangle overflowed the stack; 30 000 took 4 s).
+const MAX_SAME_CENTRE: usize = 1024;
+
+/// Whether obvhs can build a BVH over `boxes` without panicking, overflowing the stack
+/// or taking quadratic time. When not, the caller searches the primitives one by one,
+/// which is slow but correct.
+fn bvh_build_is_safe(boxes: &[BvhAabb]) -> bool {
+    let in_range = |v: Vec3A| v.is_finite() && v.abs().max_element() <= MAX_BVH_COORDINATE;
+    if !boxes.iter().all(|b| in_range(b.min) && in_range(b.max)) {
+        return false;
+    }
+    if boxes.len() <= MAX_SAME_CENTRE {
+        return true;
+    }
+    // Count equal centres by sorting 64-bit mixes of their bits (a hash map costs ten
+    // times more per million triangles; a collision could only make this conservative).
+    let mut keys: Vec<u64> = boxes
+        .iter()
+        .map(|b| {
+            let c = (b.min + b.max) * 0.5;
+            let bits = (u64::from(c.x.to_bits()) << 32 | u64::from(c.y.to_bits()))
+                ^ u64::from(c.z.to_bits()).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+            bits.wrapping_mul(0xBF58_476D_1CE4_E5B9)
+        })
+        .collect();
+    keys.sort_unstable();
+    let mut run = 1;
+    for pair in keys.windows(2) {
+        run = if pair[0] == pair[1] { run + 1 } else { 1 };
+        if run > MAX_SAME_CENTRE {
+            return false;
+        }
+    }
+    true
+}
+
+/// Depth of a CwBvh (root = 0), walked with an explicit stack.
+fn cwbvh_depth(bvh: &CwBvh) -> u32 {
+    if bvh.nodes.is_empty() {
+        return 0;
+    }
+    let mut max_depth = 0;
+    let mut stack = vec![(0usize, 0u32)];
+    while let Some((index, depth)) = stack.pop() {
+        max_depth = max_depth.max(depth);
+        let node = &bvh.nodes[index];
+        for child in 0..8 {
+            let meta = node.child_meta[child];
+            if meta == 0 || node.imask & (1 << child) == 0 {
+                continue;
+            }
+            let slot = (meta & 0b11111) as u32 - 24;
+            let relative = (node.imask as u32 & !(u32::MAX << slot)).count_ones();
+            stack.push((node.child_base_idx as usize + relative as usize, depth + 1));
+        }
+    }
+    max_depth
+}
