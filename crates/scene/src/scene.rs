@@ -419,15 +419,7 @@ impl Scene {
         let node = self.get(id)?;
         let world = node.world_from_local;
         let old_parent = node.parent;
-        if let Some(p) = new_parent {
-            self.get(p)?;
-            if self.is_ancestor_or_self(id, p) {
-                return Err(SceneError::CycleInHierarchy {
-                    node: id.0,
-                    new_parent: p.0,
-                });
-            }
-        }
+        self.check_new_parent(id, new_parent)?;
         self.detach(id)?;
         match new_parent {
             Some(p) => self.node_mut(p)?.children.push(id),
@@ -450,6 +442,21 @@ impl Scene {
             self.refresh_ancestors(p);
         }
         self.rebuild_top_level();
+        Ok(())
+    }
+
+    /// Checks that `new_parent` (when given) is a live node that `id` may move under:
+    /// not `id` itself or one of its descendants, which would make a cycle.
+    fn check_new_parent(&self, id: NodeId, new_parent: Option<NodeId>) -> Result<(), SceneError> {
+        if let Some(p) = new_parent {
+            self.get(p)?;
+            if self.is_ancestor_or_self(id, p) {
+                return Err(SceneError::CycleInHierarchy {
+                    node: id.0,
+                    new_parent: p.0,
+                });
+            }
+        }
         Ok(())
     }
 
@@ -546,15 +553,7 @@ impl Scene {
         if !local.is_finite() {
             return Err(SceneError::NonFiniteTransform(id.0));
         }
-        if let Some(p) = new_parent {
-            self.get(p)?;
-            if self.is_ancestor_or_self(id, p) {
-                return Err(SceneError::CycleInHierarchy {
-                    node: id.0,
-                    new_parent: p.0,
-                });
-            }
-        }
+        self.check_new_parent(id, new_parent)?;
         let old_parent = self.get(id)?.parent;
         self.detach(id)?;
         let siblings = match new_parent {
