@@ -15,6 +15,7 @@
 mod bvh;
 pub mod import;
 mod mesh;
+mod panics;
 pub mod persist;
 mod pick;
 mod scene;
@@ -22,6 +23,7 @@ pub mod selection;
 mod transform;
 
 pub use mesh::{Mesh, compute_vertex_normals};
+pub use panics::panic_message;
 pub use pick::{Hit, PickOptions};
 pub use scene::{MeshId, Node, NodeId, RemovedSubtree, Scene, SceneStats};
 pub use transform::Transform;

@@ -32,6 +32,7 @@ use gltf::json::mesh::{Mode, Semantic};
 use gltf::json::validation::Checked;
 
 use super::{ImportError, ImportWarning, ImportedMesh, ImportedNode, ImportedScene};
+use crate::panic_message;
 
 /// The most vertices, or triangle-list indices, one file may produce (2^28), and the most
 /// elements one accessor may declare. Counts above it are rejected before any allocation,
@@ -96,11 +97,7 @@ pub fn import_gltf_bytes(
     match result {
         Ok(result) => result,
         Err(payload) => {
-            let what = payload
-                .downcast_ref::<&str>()
-                .map(|s| (*s).to_owned())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".to_owned());
+            let what = panic_message(payload.as_ref());
             Err(ImportError::Gltf {
                 path: path_for_messages.to_path_buf(),
                 pointer: "(internal)".to_owned(),

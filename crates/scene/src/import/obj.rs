@@ -39,6 +39,7 @@ use std::path::{Path, PathBuf};
 use glam::{DQuat, DVec2, DVec3, Vec3};
 
 use super::{ImportError, ImportWarning, ImportedMesh, ImportedNode, ImportedScene};
+use crate::panic_message;
 
 /// Colour of meshes without a material or without a `Kd` in their material.
 pub const DEFAULT_COLOR: [f32; 4] = [0.8, 0.8, 0.8, 1.0];
@@ -208,17 +209,6 @@ fn parse_error(path: &Path, line: usize, message: impl Into<String>) -> ImportEr
         path: path.to_path_buf(),
         line,
         message: message.into(),
-    }
-}
-
-/// The text of a panic payload, for the error that replaces the panic.
-fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    if let Some(text) = payload.downcast_ref::<&str>() {
-        (*text).to_owned()
-    } else if let Some(text) = payload.downcast_ref::<String>() {
-        text.clone()
-    } else {
-        "unknown panic".to_owned()
     }
 }
 
