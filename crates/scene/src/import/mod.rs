@@ -10,6 +10,7 @@ use glam::{DQuat, DVec3, Vec3};
 
 pub mod gltf;
 pub mod obj;
+mod sandbox;
 mod triangulate;
 
 /// A scene as read from a file, before it becomes a [`crate`] scene graph.

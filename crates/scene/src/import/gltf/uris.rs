@@ -1,6 +1,6 @@
 //! Buffers and their URIs: the GLB BIN chunk, base64 `data:` URIs, and files beside the
-//! glTF file. A relative URI is percent-decoded and resolved inside the file's folder,
-//! which it cannot leave.
+//! glTF file. A relative URI is percent-decoded and then resolved with the importers'
+//! one path policy ([`crate::import::sandbox`]), so it cannot leave the file's folder.
 
 use std::borrow::Cow;
 use std::io::Read;
@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use super::MAX_BUFFER_BYTES;
 use super::importer::Importer;
-use crate::import::ImportError;
+use crate::import::{ImportError, sandbox};
 
 impl<'a> Importer<'a> {
     /// Loads buffer `b` once, from the GLB BIN chunk, a `data:` URI or a file beside the
@@ -157,8 +157,10 @@ fn decode_base64(text: &str) -> Result<Vec<u8>, String> {
     Ok(out)
 }
 
-/// Resolves a relative buffer URI inside `base`, refusing anything that could leave it:
-/// URI schemes (`file:`, `http:`, drive letters), absolute paths, and `..` past the top.
+/// Resolves a relative buffer URI inside `base`. URI schemes (`file:`, `http:`) are
+/// refused here; the percent-decoded path then follows the importers' one path policy
+/// ([`sandbox::resolve_in`]: no absolute paths, no `..` past the top, no `:` in a
+/// segment).
 fn resolve_relative(base: &Path, uri: &str) -> Result<PathBuf, String> {
     let before_path = uri.find(['/', '?', '#']).unwrap_or(uri.len());
     if uri[..before_path].contains(':') {
@@ -169,37 +171,7 @@ fn resolve_relative(base: &Path, uri: &str) -> Result<PathBuf, String> {
     let decoded = percent_decode(uri).ok_or_else(|| {
         format!("buffer URI {uri:?} has invalid percent-encoding or is not UTF-8")
     })?;
-    if decoded.contains('\0') {
-        return Err(format!("buffer URI {uri:?} contains a NUL character"));
-    }
-    if decoded.starts_with(['/', '\\']) {
-        return Err(format!(
-            "buffer URI {uri:?} refused: absolute paths may not be read"
-        ));
-    }
-    let mut parts: Vec<&str> = Vec::new();
-    for part in decoded.split(['/', '\\']) {
-        match part {
-            "" | "." => {}
-            ".." => {
-                if parts.pop().is_none() {
-                    return Err(format!(
-                        "buffer URI {uri:?} refused: it leads out of the folder of the glTF file"
-                    ));
-                }
-            }
-            _ if part.contains(':') => {
-                return Err(format!("buffer URI {uri:?} refused: ':' in a path segment"));
-            }
-            part => parts.push(part),
-        }
-    }
-    if parts.is_empty() {
-        return Err(format!("buffer URI {uri:?} names no file"));
-    }
-    let mut path = base.to_path_buf();
-    path.extend(parts);
-    Ok(path)
+    sandbox::resolve_in(base, &decoded).map_err(|why| format!("buffer URI {uri:?} refused: {why}"))
 }
 
 fn percent_decode(text: &str) -> Option<String> {

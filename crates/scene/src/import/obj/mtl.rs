@@ -1,17 +1,18 @@
 //! The material-library loader that tobj calls for each `mtllib` line: it opens only
-//! files inside the model's folder ([`sandboxed_path`]), reads their bytes with
+//! files inside the model's folder ([`crate::import::sandbox`]), reads their bytes with
 //! the OBJ reader's Latin-1 fallback, and deletes the lines that would make tobj's MTL
 //! parser fail the whole file (or panic: `Kd 1 1` panics in its `parse_float3`).
 
 use std::borrow::Cow;
 use std::collections::HashSet;
 use std::panic::catch_unwind;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use super::decode::decode_text;
 use super::lex::Lines;
 use super::scan::{Fix, Scan, apply_fixes};
 use super::{Materials, Warnings, no_materials};
+use crate::import::sandbox;
 use crate::panic_message;
 
 /// Material libraries larger than this are not read (a real one is a few KiB).
@@ -34,7 +35,7 @@ pub(super) fn load_material_libraries(
     // `mtllib a.mtl b.mtl` names two files, but a file name may also contain spaces:
     // take the whole value as one name if that file exists.
     let whole_exists = spec.contains(char::is_whitespace)
-        && sandboxed_path(dir, spec).is_ok_and(|file| file.is_file());
+        && sandbox::resolve_in(dir, spec).is_ok_and(|file| file.is_file());
     let names: Vec<&str> = if whole_exists {
         vec![spec]
     } else {
@@ -42,7 +43,7 @@ pub(super) fn load_material_libraries(
     };
     let mut all = Vec::new();
     for name in names {
-        match sandboxed_path(dir, name) {
+        match sandbox::resolve_in(dir, name) {
             Ok(file) => all.extend(read_material_file(&file, name, line, warnings)),
             Err(why) => warnings.warn(line, || {
                 format!("material library `{name}` refused: {why}; the file was not opened")
@@ -57,39 +58,6 @@ pub(super) fn load_material_libraries(
         }
     }
     result
-}
-
-/// Resolves an `mtllib` name inside `dir`, or says why it is refused. Backslashes are
-/// taken as Windows separators; `.` and `..` are resolved lexically, and a path that is
-/// absolute or climbs out of `dir` is refused, so a model cannot make riss read
-/// `../../etc/passwd`.
-fn sandboxed_path(dir: &Path, name: &str) -> Result<PathBuf, &'static str> {
-    let name = name.replace('\\', "/");
-    let bytes = name.as_bytes();
-    if name.starts_with('/') {
-        return Err("absolute path");
-    }
-    if bytes.len() >= 2 && bytes[0].is_ascii_alphabetic() && bytes[1] == b':' {
-        return Err("absolute Windows path");
-    }
-    let mut parts: Vec<&str> = Vec::new();
-    for part in name.split('/') {
-        match part {
-            "" | "." => {}
-            ".." => {
-                if parts.pop().is_none() {
-                    return Err("the path leaves the model's folder");
-                }
-            }
-            part => parts.push(part),
-        }
-    }
-    if parts.is_empty() {
-        return Err("empty file name");
-    }
-    let mut file = dir.to_path_buf();
-    file.extend(parts);
-    Ok(file)
 }
 
 /// Reads and parses one MTL file; every problem is a warning.
@@ -242,33 +210,5 @@ pub(super) fn warn_unknown_materials(
                 )
             });
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn sandbox_refuses_escapes() {
-        let dir = Path::new("/models/a");
-        assert_eq!(
-            sandboxed_path(dir, "x.mtl").unwrap(),
-            Path::new("/models/a/x.mtl")
-        );
-        assert_eq!(
-            sandboxed_path(dir, "sub\\x.mtl").unwrap(),
-            Path::new("/models/a/sub/x.mtl")
-        );
-        assert_eq!(
-            sandboxed_path(dir, "./sub/../x.mtl").unwrap(),
-            Path::new("/models/a/x.mtl")
-        );
-        assert!(sandboxed_path(dir, "../x.mtl").is_err());
-        assert!(sandboxed_path(dir, "sub/../../x.mtl").is_err());
-        assert!(sandboxed_path(dir, "..\\..\\etc\\passwd").is_err());
-        assert!(sandboxed_path(dir, "/etc/passwd").is_err());
-        assert!(sandboxed_path(dir, "C:\\models\\x.mtl").is_err());
-        assert!(sandboxed_path(dir, ".").is_err());
     }
 }
