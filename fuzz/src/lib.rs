@@ -195,8 +195,8 @@ fn check_hit(scene: &Scene, hit: &riss_scene::Hit) {
     );
     assert!(hit.t.is_finite() && hit.t >= 0.0, "hit t = {}", hit.t);
     assert!(
-        hit.point_world.is_finite(),
+        hit.point_in_world.is_finite(),
         "hit point {:?}",
-        hit.point_world
+        hit.point_in_world
     );
 }

@@ -632,11 +632,11 @@ impl From<&Hit> for HitJson {
             node: hit.path.clone(),
             triangle: hit.triangle,
             t: hit.t,
-            world: components(hit.point_world),
-            local: components(hit.point_local),
+            world: components(hit.point_in_world),
+            local: components(hit.point_in_local),
             barycentric: components(hit.barycentric),
-            normal_world: components(hit.normal_world),
-            normal_local: components(hit.normal_local),
+            normal_world: components(hit.normal_in_world),
+            normal_local: components(hit.normal_in_local),
             front_face: hit.front_face,
         }
     }

@@ -286,11 +286,11 @@ pub fn gpu_hit(scene: &Scene, frame: &Frame, x: u32, y: u32) -> Result<Option<Hi
         path: scene.path(node_id).unwrap_or_default(),
         triangle: pick.id.triangle,
         t: (point_world - ray.origin()).dot(ray.direction()),
-        point_world,
-        point_local,
+        point_in_world: point_world,
+        point_in_local: point_local,
         barycentric,
-        normal_local,
-        normal_world,
+        normal_in_local: normal_local,
+        normal_in_world: normal_world,
         front_face: ray.direction().dot(normal_world) < 0.0,
     }))
 }

@@ -1003,7 +1003,7 @@ fn section_plane_cuts_away_what_lies_in_front() {
         report.point_world
     );
     for hit in s.hits(TOP, spot) {
-        assert!(hit.point_world.y <= height + 1e-9);
+        assert!(hit.point_in_world.y <= height + 1e-9);
     }
     // The gripper lies wholly above the plane: a click there finds nothing.
     s.click(TOP, grip, Modifiers::NONE);

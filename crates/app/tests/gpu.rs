@@ -95,12 +95,12 @@ fn cross_check(scene: &Scene, view: ViewKind, section: Option<Plane>, step: u32)
                         cpu.path,
                         cpu.triangle
                     );
-                    let distance = gpu.point_world.distance(cpu.point_world);
+                    let distance = gpu.point_world.distance(cpu.point_in_world);
                     assert!(
                         distance <= 1e-4 * extent,
                         "{view} pixel {x},{y}: GPU point {} vs CPU {} ({distance})",
                         gpu.point_world,
-                        cpu.point_world
+                        cpu.point_in_world
                     );
                     result.max_distance = result.max_distance.max(distance);
                 }

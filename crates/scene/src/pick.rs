@@ -37,18 +37,18 @@ pub struct Hit {
     /// Distance along the world ray (world units; the ray's direction is unit length).
     pub t: f64,
     /// The hit point in world coordinates.
-    pub point_world: DVec3,
+    pub point_in_world: DVec3,
     /// The hit point in the node's local coordinates (u A + v B + w C of the local
     /// vertices, so it lies exactly on the triangle).
-    pub point_local: DVec3,
+    pub point_in_local: DVec3,
     /// Barycentric (u, v, w) of the hit: P = u A + v B + w C.
     pub barycentric: DVec3,
     /// Unit geometric normal (b - a) x (c - a) in local coordinates.
-    pub normal_local: DVec3,
+    pub normal_in_local: DVec3,
     /// Unit geometric normal in world coordinates: the local normal times the inverse
     /// transpose of world_from_local, normalised (correct under non-uniform scale, and
     /// on the same side of the surface as the local normal under mirroring).
-    pub normal_world: DVec3,
+    pub normal_in_world: DVec3,
     /// Whether the ray hit the front (counter-clockwise) side.
     pub front_face: bool,
 }
@@ -263,24 +263,24 @@ impl Scene {
             .expect("live mesh");
         let [a, b, c] = mesh.triangle_vertices(raw.triangle as usize);
         let bary = raw.hit.barycentric;
-        let point_local = bary.x * a + bary.y * b + bary.z * c;
-        let normal_local = (b - a).cross(c - a).normalize_or_zero();
+        let point_in_local = bary.x * a + bary.y * b + bary.z * c;
+        let normal_in_local = (b - a).cross(c - a).normalize_or_zero();
         let local_from_world = node
             .local_from_world()
             .expect("pickable node is invertible");
-        let normal_world =
-            (local_from_world.matrix3.transpose() * normal_local).normalize_or_zero();
+        let normal_in_world =
+            (local_from_world.matrix3.transpose() * normal_in_local).normalize_or_zero();
         let _ = ray;
         Hit {
             node: raw.node,
             path: self.path(raw.node).unwrap_or_default(),
             triangle: raw.triangle,
             t: raw.t,
-            point_world: node.world_from_local().transform_point3(point_local),
-            point_local,
+            point_in_world: node.world_from_local().transform_point3(point_in_local),
+            point_in_local,
             barycentric: bary,
-            normal_local,
-            normal_world,
+            normal_in_local,
+            normal_in_world,
             front_face: raw.hit.front_face,
         }
     }

@@ -18,17 +18,20 @@ fn ray(origin: [f64; 3], direction: [f64; 3]) -> Ray {
 
 fn check_hit_consistency(scene: &Scene, hit: &Hit, ray: &Ray) {
     assert!(
-        close(ray.at(hit.t), hit.point_world, 1e-9 * (1.0 + hit.t)),
+        close(ray.at(hit.t), hit.point_in_world, 1e-9 * (1.0 + hit.t)),
         "{hit:?}"
     );
     assert!((hit.barycentric.element_sum() - 1.0).abs() < 1e-12);
-    assert!((hit.normal_world.length() - 1.0).abs() < 1e-12);
-    assert!((hit.normal_local.length() - 1.0).abs() < 1e-12);
-    assert_eq!(hit.front_face, ray.direction().dot(hit.normal_world) < 0.0);
+    assert!((hit.normal_in_world.length() - 1.0).abs() < 1e-12);
+    assert!((hit.normal_in_local.length() - 1.0).abs() < 1e-12);
+    assert_eq!(
+        hit.front_face,
+        ray.direction().dot(hit.normal_in_world) < 0.0
+    );
     let node = scene.node(hit.node).unwrap();
     assert!(close(
-        node.world_from_local().transform_point3(hit.point_local),
-        hit.point_world,
+        node.world_from_local().transform_point3(hit.point_in_local),
+        hit.point_in_world,
         1e-9
     ));
     assert_eq!(scene.path(hit.node).unwrap(), hit.path);
@@ -53,8 +56,8 @@ fn picks_a_cube_face_in_local_coordinates() {
         hit.triangle
     );
     assert!((hit.t - 4.5).abs() < 1e-12);
-    assert!(close(hit.point_local, DVec3::new(0.2, 0.1, 0.5), 1e-12));
-    assert!(close(hit.normal_local, DVec3::Z, 1e-12) && hit.front_face);
+    assert!(close(hit.point_in_local, DVec3::new(0.2, 0.1, 0.5), 1e-12));
+    assert!(close(hit.normal_in_local, DVec3::Z, 1e-12) && hit.front_face);
     check_hit_consistency(&scene, &hit, &r);
     // From inside, the same face is hit from the back.
     let inside = ray([0.2, 0.1, 0.0], [0.0, 0.0, 1.0]);
@@ -85,12 +88,12 @@ fn scaled_and_rotated_nodes_give_world_distances_and_unit_normals() {
     let r = Ray::new(face_center + face_normal * 7.0, -face_normal).unwrap();
     let hit = scene.pick(&r).unwrap();
     assert!((hit.t - 7.0).abs() < 1e-9, "t in world units: {}", hit.t);
-    assert!(close(hit.point_local, DVec3::new(0.5, 0.0, 0.0), 1e-9));
+    assert!(close(hit.point_in_local, DVec3::new(0.5, 0.0, 0.0), 1e-9));
     assert!(
-        close(hit.normal_world, face_normal, 1e-9),
+        close(hit.normal_in_world, face_normal, 1e-9),
         "inverse transpose normal"
     );
-    assert!(close(hit.normal_local, DVec3::X, 1e-12));
+    assert!(close(hit.normal_in_local, DVec3::X, 1e-12));
     check_hit_consistency(&scene, &hit, &r);
     // The world normal is perpendicular to the world-space triangle.
     let mesh = scene
@@ -100,7 +103,8 @@ fn scaled_and_rotated_nodes_give_world_distances_and_unit_normals() {
         .triangle_vertices(hit.triangle as usize)
         .map(|p| world.transform_point3(p));
     assert!(
-        (b - a).dot(hit.normal_world).abs() < 1e-9 && (c - a).dot(hit.normal_world).abs() < 1e-9
+        (b - a).dot(hit.normal_in_world).abs() < 1e-9
+            && (c - a).dot(hit.normal_in_world).abs() < 1e-9
     );
 }
 
@@ -120,12 +124,12 @@ fn mirrored_nodes_keep_outward_normals_and_front_faces() {
     let hit = scene.pick(&r).unwrap();
     assert_eq!(hit.node, node);
     assert!((hit.t - 4.5).abs() < 1e-12);
-    assert!(close(hit.point_local, DVec3::new(-0.5, 0.1, 0.2), 1e-12));
-    assert!(close(hit.normal_local, -DVec3::X, 1e-12));
+    assert!(close(hit.point_in_local, DVec3::new(-0.5, 0.1, 0.2), 1e-12));
+    assert!(close(hit.normal_in_local, -DVec3::X, 1e-12));
     assert!(
-        close(hit.normal_world, DVec3::X, 1e-12),
+        close(hit.normal_in_world, DVec3::X, 1e-12),
         "outward in world: {}",
-        hit.normal_world
+        hit.normal_in_world
     );
     assert!(hit.front_face, "hit from outside is the front face");
     check_hit_consistency(&scene, &hit, &r);
@@ -269,7 +273,7 @@ fn far_from_the_origin_local_points_stay_exact() {
         .unwrap();
         let hit = scene.pick(&r).unwrap();
         assert_eq!(hit.node, part);
-        worst = worst.max((hit.point_local - target_local).length());
+        worst = worst.max((hit.point_in_local - target_local).length());
     }
     assert!(worst < 1e-4, "local point error {worst}");
     // f64 end to end keeps this far below the requirement.

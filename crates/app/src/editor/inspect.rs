@@ -80,10 +80,10 @@ impl PickReport {
             node: hit.node,
             triangle: hit.triangle,
             barycentric: hit.barycentric,
-            point_local: hit.point_local,
-            point_world: hit.point_world,
-            normal_local: hit.normal_local,
-            normal_world: hit.normal_world,
+            point_local: hit.point_in_local,
+            point_world: hit.point_in_world,
+            normal_local: hit.normal_in_local,
+            normal_world: hit.normal_in_world,
             front_face: hit.front_face,
             distance: hit.t,
             ray_origin,
@@ -321,11 +321,11 @@ mod tests {
         assert_eq!(value(&lines, "face"), "front");
         assert_eq!(
             value(&lines, "world point"),
-            format_vec3(hit.point_world, 4)
+            format_vec3(hit.point_in_world, 4)
         );
         assert_eq!(
             value(&lines, "local point"),
-            format_vec3(hit.point_local, 4)
+            format_vec3(hit.point_in_local, 4)
         );
         assert_eq!(value(&lines, "distance"), format_scalar(hit.t, 4));
         assert_eq!(value(&lines, "ray origin"), format_vec3(origin, 4));
@@ -333,7 +333,10 @@ mod tests {
         let text = report.to_clipboard_text(4);
         assert_eq!(text.lines().count(), lines.len());
         assert!(text.starts_with("node\troot/box\n"));
-        assert!(text.contains(&format!("world point\t{}", format_vec3(hit.point_world, 4))));
+        assert!(text.contains(&format!(
+            "world point\t{}",
+            format_vec3(hit.point_in_world, 4)
+        )));
         // Without an origin there is no origin line.
         assert_eq!(
             PickReport::new(&scene, &hit, None).lines(4).len(),

@@ -33,8 +33,8 @@ impl EditorState {
             pane,
             pixel,
             world_on_plane,
-            hit_world: hit.as_ref().map(|h| h.point_world),
-            node: hit.map(|h| (h.node, h.path, h.point_local)),
+            hit_world: hit.as_ref().map(|h| h.point_in_world),
+            node: hit.map(|h| (h.node, h.path, h.point_in_local)),
             triangle,
         });
         if old_triangle != triangle {
@@ -75,7 +75,7 @@ impl EditorState {
         if self.measuring {
             if let Some(hit) = hits.first() {
                 self.measure.add(MeasurePoint {
-                    world: hit.point_world,
+                    world: hit.point_in_world,
                     node_path: hit.path.clone(),
                 });
                 let hit = hit.clone();
@@ -127,7 +127,7 @@ impl EditorState {
             return;
         };
         if let Some(hit) = self.doc.scene.pick_with(&ray, &self.pick_options(pane)) {
-            self.cursor_3d = hit.point_world;
+            self.cursor_3d = hit.point_in_world;
         } else {
             let camera = self.panes[pane].view.camera;
             let forward = camera.forward().unwrap_or(DVec3::NEG_Z);
