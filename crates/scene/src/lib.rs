@@ -24,7 +24,7 @@ mod transform;
 
 pub use mesh::{Mesh, compute_vertex_normals};
 pub use panics::panic_message;
-pub use pick::{Hit, PickOptions};
+pub use pick::{Hit, HitError, PickOptions};
 pub use scene::{MeshId, Node, NodeId, RemovedSubtree, Scene, SceneStats};
 pub use transform::Transform;
 

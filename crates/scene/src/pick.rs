@@ -38,10 +38,12 @@ pub struct Hit {
     pub t: f64,
     /// The hit point in world coordinates.
     pub point_in_world: DVec3,
-    /// The hit point in the node's local coordinates (u A + v B + w C of the local
-    /// vertices, so it lies exactly on the triangle).
+    /// The hit point in the node's local coordinates: from a pick, u A + v B + w C of the
+    /// local vertices, so it lies exactly on the triangle; from [`Scene::hit_at`], the
+    /// given world point moved into the node's frame.
     pub point_in_local: DVec3,
-    /// Barycentric (u, v, w) of the hit: P = u A + v B + w C.
+    /// Barycentric (u, v, w) of the hit: P = u A + v B + w C (from [`Scene::hit_at`], of
+    /// the point's projection onto the triangle's plane).
     pub barycentric: DVec3,
     /// Unit geometric normal (b - a) x (c - a) in local coordinates.
     pub normal_in_local: DVec3,
@@ -51,6 +53,41 @@ pub struct Hit {
     pub normal_in_world: DVec3,
     /// Whether the ray hit the front (counter-clockwise) side.
     pub front_face: bool,
+}
+
+/// Why [`Scene::hit_at`] cannot finish a hit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum HitError {
+    /// The id names no live node.
+    #[error("no node {0}")]
+    NoSuchNode(NodeId),
+    /// The node has no mesh, so it has no triangles.
+    #[error("node {0} has no mesh")]
+    NoMesh(NodeId),
+    /// The triangle index is past the end of the node's mesh.
+    #[error("node {node} has {triangles} triangles; there is no triangle {triangle}")]
+    NoSuchTriangle {
+        /// The node.
+        node: NodeId,
+        /// The triangle asked for.
+        triangle: u32,
+        /// The number of triangles of the node's mesh.
+        triangles: usize,
+    },
+    /// The node's world transform cannot be inverted (a zero scale on its path).
+    #[error("node {0} has a singular world transform")]
+    Singular(NodeId),
+}
+
+/// Where on a triangle a hit lies, in the form its finder knows it.
+#[derive(Debug, Clone, Copy)]
+enum HitPoint {
+    /// A point in world space ([`Scene::hit_at`]).
+    World(DVec3),
+    /// The CPU pick's ray-triangle test and the world `t` of its hit: the barycentrics
+    /// and side come from the watertight test, and the local point is made from them, so
+    /// it lies exactly on the triangle.
+    Traced { hit: TriangleHit, t: f64 },
 }
 
 /// A hit before its path and world data are filled in.
@@ -153,7 +190,7 @@ impl Scene {
                 });
             }
         }
-        best.map(|raw| self.finish_hit(ray, raw))
+        best.and_then(|raw| self.finish_hit(ray, raw))
     }
 
     /// Every hit of a world ray within the options' range, nearest first (repeated
@@ -184,7 +221,7 @@ impl Scene {
             a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2))
         });
         hits.into_iter()
-            .map(|raw| self.finish_hit(ray, raw))
+            .filter_map(|raw| self.finish_hit(ray, raw))
             .collect()
     }
 
@@ -199,7 +236,7 @@ impl Scene {
             }
             best.map_or(t_max, |b| b.t)
         });
-        best.map(|raw| self.finish_hit(ray, raw))
+        best.and_then(|raw| self.finish_hit(ray, raw))
     }
 
     fn raycast_node(
@@ -256,32 +293,100 @@ impl Scene {
         Some((mesh, node.local_from_world()?))
     }
 
-    fn finish_hit(&self, ray: &Ray, raw: RawHit) -> Hit {
-        let node = self.node(raw.node).expect("hit on a live node");
-        let mesh = self
-            .mesh(node.mesh().expect("hit node has a mesh"))
-            .expect("live mesh");
-        let [a, b, c] = mesh.triangle_vertices(raw.triangle as usize);
-        let bary = raw.hit.barycentric;
-        let point_in_local = bary.x * a + bary.y * b + bary.z * c;
+    /// Finishes a hit of the CPU pick from the ray-triangle test's result.
+    fn finish_hit(&self, ray: &Ray, raw: RawHit) -> Option<Hit> {
+        let at = HitPoint::Traced {
+            hit: raw.hit,
+            t: raw.t,
+        };
+        self.finish_hit_at(raw.node, raw.triangle, at, ray).ok()
+    }
+
+    /// The hit at `point_in_world` on triangle `triangle` of `node`, seen along `ray`:
+    /// what an image-space pick (node and triangle from the select buffer, the world point
+    /// unprojected from the depth buffer, the pixel's pick ray) needs to report the
+    /// [`Hit`] that [`Scene::pick`] reports there (up to the rounding of the world point).
+    ///
+    /// The local point is the world point moved into the node's frame; the barycentrics
+    /// are those of its projection onto the triangle's plane (NaN for a triangle without
+    /// area); `t` is the distance of the world point along the ray (negative behind its
+    /// origin); the normals are the triangle's geometric normals (unit; the world normal
+    /// through the inverse transpose of world_from_local, so correct under non-uniform
+    /// scale and mirroring); `front_face` is whether the ray runs against the world normal.
+    ///
+    /// Errors: a node that is not alive or has no mesh, a triangle index out of range, or a
+    /// world transform that cannot be inverted.
+    pub fn hit_at(
+        &self,
+        node: NodeId,
+        triangle: u32,
+        point_in_world: DVec3,
+        ray: &Ray,
+    ) -> Result<Hit, HitError> {
+        self.finish_hit_at(node, triangle, HitPoint::World(point_in_world), ray)
+    }
+
+    /// The one place a hit is finished, for the CPU pick and for [`Scene::hit_at`] alike:
+    /// the path, the local and world points, barycentrics and the normals of a hit on a
+    /// triangle.
+    fn finish_hit_at(
+        &self,
+        id: NodeId,
+        triangle: u32,
+        at: HitPoint,
+        ray: &Ray,
+    ) -> Result<Hit, HitError> {
+        let node = self.node(id).ok_or(HitError::NoSuchNode(id))?;
+        let mesh = node
+            .mesh()
+            .and_then(|m| self.mesh(m))
+            .ok_or(HitError::NoMesh(id))?;
+        if triangle as usize >= mesh.triangle_count() {
+            return Err(HitError::NoSuchTriangle {
+                node: id,
+                triangle,
+                triangles: mesh.triangle_count(),
+            });
+        }
+        let local_from_world = node.local_from_world().ok_or(HitError::Singular(id))?;
+        let [a, b, c] = mesh.triangle_vertices(triangle as usize);
         let normal_in_local = (b - a).cross(c - a).normalize_or_zero();
-        let local_from_world = node
-            .local_from_world()
-            .expect("pickable node is invertible");
         let normal_in_world =
             (local_from_world.matrix3.transpose() * normal_in_local).normalize_or_zero();
-        let _ = ray;
-        Hit {
-            node: raw.node,
-            path: self.path(raw.node).unwrap_or_default(),
-            triangle: raw.triangle,
-            t: raw.t,
-            point_in_world: node.world_from_local().transform_point3(point_in_local),
+        let (point_in_local, point_in_world, barycentric, t, front_face) = match at {
+            HitPoint::World(point_in_world) => {
+                let point_in_local = local_from_world.transform_point3(point_in_world);
+                (
+                    point_in_local,
+                    point_in_world,
+                    riss_math::barycentric(point_in_local, a, b, c).unwrap_or(DVec3::NAN),
+                    (point_in_world - ray.origin()).dot(ray.direction()),
+                    ray.direction().dot(normal_in_world) < 0.0,
+                )
+            }
+            HitPoint::Traced { hit, t } => {
+                let bary = hit.barycentric;
+                let point_in_local = bary.x * a + bary.y * b + bary.z * c;
+                (
+                    point_in_local,
+                    node.world_from_local().transform_point3(point_in_local),
+                    bary,
+                    t,
+                    hit.front_face,
+                )
+            }
+        };
+        Ok(Hit {
+            node: id,
+            path: self.path(id).unwrap_or_default(),
+            triangle,
+            t,
+            point_in_world,
             point_in_local,
-            barycentric: bary,
+            barycentric,
             normal_in_local,
             normal_in_world,
-            front_face: raw.hit.front_face,
-        }
+            front_face,
+        })
     }
 }

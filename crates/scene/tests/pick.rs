@@ -3,7 +3,7 @@
 
 use glam::{DQuat, DVec3, Vec3};
 use riss_math::{Plane, Ray, WatertightRay};
-use riss_scene::{Hit, Mesh, MeshId, NodeId, PickOptions, Scene, Transform};
+use riss_scene::{Hit, HitError, Mesh, MeshId, NodeId, PickOptions, Scene, Transform};
 
 mod common;
 use common::unit_cube;
@@ -133,6 +133,87 @@ fn mirrored_nodes_keep_outward_normals_and_front_faces() {
     );
     assert!(hit.front_face, "hit from outside is the front face");
     check_hit_consistency(&scene, &hit, &r);
+}
+
+#[test]
+fn hit_at_a_world_point_matches_the_pick_there() {
+    // Non-uniform scale, rotation and a mirror: the cases where normals go wrong.
+    let mut scene = Scene::new();
+    let cube = scene.add_mesh(unit_cube());
+    let transform = Transform {
+        translation: DVec3::new(1.0, -2.0, 3.0),
+        rotation: DQuat::from_rotation_y(0.5) * DQuat::from_rotation_x(0.3),
+        scale: DVec3::new(-2.0, 3.0, 0.5),
+    };
+    let node = scene.add_node(None, "n", transform, Some(cube)).unwrap();
+    let world = scene.node(node).unwrap().world_from_local();
+    for target_in_local in [
+        DVec3::new(0.5, 0.1, -0.2),
+        DVec3::new(-0.2, 0.5, 0.3),
+        DVec3::new(0.1, -0.3, -0.5),
+    ] {
+        let target = world.transform_point3(target_in_local);
+        let r = Ray::new(
+            target + DVec3::new(3.0, 4.0, 5.0),
+            DVec3::new(-3.0, -4.0, -5.0),
+        )
+        .unwrap();
+        let picked = scene.pick(&r).unwrap();
+        let at = scene
+            .hit_at(picked.node, picked.triangle, picked.point_in_world, &r)
+            .unwrap();
+        assert_eq!((at.node, at.triangle), (picked.node, picked.triangle));
+        assert_eq!(at.path, picked.path);
+        assert!((at.t - picked.t).abs() < 1e-9, "{} vs {}", at.t, picked.t);
+        assert!(close(at.point_in_world, picked.point_in_world, 0.0));
+        assert!(close(at.point_in_local, picked.point_in_local, 1e-9));
+        assert!(close(at.barycentric, picked.barycentric, 1e-9));
+        assert_eq!(at.normal_in_local, picked.normal_in_local);
+        assert_eq!(at.normal_in_world, picked.normal_in_world);
+        assert_eq!(at.front_face, picked.front_face);
+        check_hit_consistency(&scene, &at, &r);
+    }
+}
+
+#[test]
+fn hit_at_refuses_what_names_no_triangle() {
+    let mut scene = Scene::new();
+    let cube = scene.add_mesh(unit_cube());
+    let node = scene
+        .add_node(None, "box", Transform::IDENTITY, Some(cube))
+        .unwrap();
+    let empty = scene
+        .add_node(None, "empty", Transform::IDENTITY, None)
+        .unwrap();
+    let flat = scene
+        .add_node(
+            None,
+            "flat",
+            Transform {
+                scale: DVec3::new(1.0, 0.0, 1.0),
+                ..Transform::IDENTITY
+            },
+            Some(cube),
+        )
+        .unwrap();
+    let r = ray([0.0, 0.0, 5.0], [0.0, 0.0, -1.0]);
+    let p = DVec3::new(0.0, 0.0, 0.5);
+    assert!(scene.hit_at(node, 2, p, &r).is_ok());
+    assert_eq!(
+        scene.hit_at(node, 12, p, &r),
+        Err(HitError::NoSuchTriangle {
+            node,
+            triangle: 12,
+            triangles: 12
+        })
+    );
+    assert_eq!(scene.hit_at(empty, 0, p, &r), Err(HitError::NoMesh(empty)));
+    assert_eq!(scene.hit_at(flat, 0, p, &r), Err(HitError::Singular(flat)));
+    let gone = NodeId::from_index(99);
+    assert_eq!(
+        scene.hit_at(gone, 0, p, &r),
+        Err(HitError::NoSuchNode(gone))
+    );
 }
 
 #[test]
