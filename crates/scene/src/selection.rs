@@ -243,55 +243,74 @@ impl TriangleSelection {
         Some(hit.triangle)
     }
 
-    /// Selects the triangles of `node` whose projection in `camera`'s view of `viewport`
-    /// lies inside (or touches) the pixel rectangle `corner_a`-`corner_b`. Triangles with
-    /// a corner behind the eye are not selected. With `visible_only`, a triangle counts
-    /// only when the pick through the pixel of its centroid finds it (nothing of the
-    /// scene in front of it there). Returns the triangles the rectangle chose.
-    #[allow(clippy::too_many_arguments)]
+    /// Selects the triangles of `node` that `query` chooses (see [`RectQuery`]) and
+    /// applies `mode` to them. Returns the triangles the rectangle chose.
     pub fn select_in_rect(
         &mut self,
         scene: &Scene,
         node: NodeId,
-        camera: &Camera,
-        viewport: &Viewport,
-        corner_a: DVec2,
-        corner_b: DVec2,
-        rect_mode: RectMode,
-        visible_only: bool,
-        options: &PickOptions,
+        query: &RectQuery,
         mode: SelectMode,
     ) -> Vec<u32> {
-        let chosen = triangles_in_rect(
-            scene,
-            node,
-            camera,
-            viewport,
-            corner_a,
-            corner_b,
-            rect_mode,
-            visible_only,
-            options,
-        );
+        let chosen = triangles_in_rect(scene, node, query);
         self.apply(scene, node, &chosen, mode);
         chosen
     }
 }
 
-/// The triangles [`TriangleSelection::select_in_rect`] chooses, without changing a
-/// selection.
-#[allow(clippy::too_many_arguments)]
-pub fn triangles_in_rect(
-    scene: &Scene,
-    node: NodeId,
-    camera: &Camera,
-    viewport: &Viewport,
-    corner_a: DVec2,
-    corner_b: DVec2,
-    rect_mode: RectMode,
-    visible_only: bool,
-    options: &PickOptions,
-) -> Vec<u32> {
+/// A rectangle selection in a view: the triangles of a node whose projection in
+/// `camera`'s view of `viewport` lies inside (or touches, by `mode`) the pixel rectangle
+/// with corners `corner_a` and `corner_b` (in either order). Triangles with a corner
+/// behind the eye are never chosen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RectQuery {
+    /// The view's camera.
+    pub camera: Camera,
+    /// The view's rectangle of the render target, in pixels.
+    pub viewport: Viewport,
+    /// One corner of the selection rectangle, in pixels (where the drag started).
+    pub corner_a: DVec2,
+    /// The opposite corner, in pixels (where the drag is now).
+    pub corner_b: DVec2,
+    /// Whether a triangle must lie wholly inside the rectangle or only touch it.
+    pub mode: RectMode,
+    /// Whether a triangle counts only when the pick through the pixel of its centroid
+    /// finds it (nothing of the scene in front of it there).
+    pub visible_only: bool,
+    /// The options of those visibility picks: a view's section plane hides what lies in
+    /// front of it, as it does for click picking. Used only with `visible_only`.
+    pub options: PickOptions,
+}
+
+impl RectQuery {
+    /// A query for the triangles wholly inside the rectangle, ignoring occlusion, with
+    /// default pick options; set the other fields to change that.
+    pub fn new(camera: Camera, viewport: Viewport, corner_a: DVec2, corner_b: DVec2) -> Self {
+        Self {
+            camera,
+            viewport,
+            corner_a,
+            corner_b,
+            mode: RectMode::Inside,
+            visible_only: false,
+            options: PickOptions::default(),
+        }
+    }
+}
+
+/// The triangles of `node` that `query` chooses (what
+/// [`TriangleSelection::select_in_rect`] selects), without changing a selection; in
+/// increasing order.
+pub fn triangles_in_rect(scene: &Scene, node: NodeId, query: &RectQuery) -> Vec<u32> {
+    let RectQuery {
+        camera,
+        viewport,
+        corner_a,
+        corner_b,
+        mode: rect_mode,
+        visible_only,
+        options,
+    } = *query;
     let Some(n) = scene.node(node) else {
         return Vec::new();
     };
@@ -328,9 +347,9 @@ pub fn triangles_in_rect(
         if visible_only {
             let centroid = (pa + pb + pc) / 3.0;
             let visible = camera
-                .pick_ray(viewport, centroid)
+                .pick_ray(&viewport, centroid)
                 .ok()
-                .and_then(|ray| scene.pick_with(&ray, options))
+                .and_then(|ray| scene.pick_with(&ray, &options))
                 .is_some_and(|hit| hit.node == node && hit.triangle == triangle as u32);
             if !visible {
                 continue;

@@ -1,9 +1,9 @@
 //! Triangle selection: set operations, ray and rectangle selection.
 
 use glam::{DVec2, DVec3, Vec3};
-use riss_math::{Camera, Projection, Ray, Viewport};
+use riss_math::{Camera, Plane, Projection, Ray, Viewport};
 use riss_scene::selection::{
-    RectMode, SelectMode, TriangleSelection, TriangleSet, triangle_overlaps_rect,
+    RectMode, RectQuery, SelectMode, TriangleSelection, TriangleSet, triangle_overlaps_rect,
 };
 use riss_scene::{Mesh, NodeId, PickOptions, Scene, Transform};
 
@@ -118,32 +118,26 @@ fn rectangle_selection_inside_and_touching() {
     let mut selection = TriangleSelection::new();
     // Pixels (19, 19)-(41, 31) cover world x in [1.9, 4.1], z in [1.9, 3.1]: wholly
     // inside are the quads x 2..4, z 2..3 (2 quads, 4 triangles).
-    let inside = selection.select_in_rect(
-        &scene,
-        node,
-        &camera,
-        &viewport,
-        DVec2::new(41.0, 31.0),
-        DVec2::new(19.0, 19.0),
-        RectMode::Inside,
-        false,
-        &options,
-        SelectMode::Replace,
-    );
+    let query = RectQuery {
+        options,
+        ..RectQuery::new(
+            camera,
+            viewport,
+            DVec2::new(41.0, 31.0),
+            DVec2::new(19.0, 19.0),
+        )
+    };
+    let inside = selection.select_in_rect(&scene, node, &query, SelectMode::Replace);
     assert_eq!(inside, vec![44, 45, 46, 47]);
     // Touching: quads x 1..5, z 1..4 touch it (4 x 3 quads = 24 triangles), minus the
     // corner halves the rectangle misses.
-    let touching = riss_scene::selection::triangles_in_rect(
-        &scene,
-        node,
-        &camera,
-        &viewport,
-        DVec2::new(19.0, 19.0),
-        DVec2::new(41.0, 31.0),
-        RectMode::Touching,
-        false,
-        &options,
-    );
+    let query = RectQuery {
+        corner_a: DVec2::new(19.0, 19.0),
+        corner_b: DVec2::new(41.0, 31.0),
+        mode: RectMode::Touching,
+        ..query
+    };
+    let touching = riss_scene::selection::triangles_in_rect(&scene, node, &query);
     assert!(touching.len() > inside.len());
     for t in &inside {
         assert!(touching.contains(t));
@@ -187,23 +181,32 @@ fn visible_only_skips_occluded_triangles() {
         )
         .unwrap();
     let (camera, viewport) = top_camera();
+    let query = RectQuery::new(camera, viewport, DVec2::ZERO, DVec2::new(100.0, 100.0));
     let everything = |visible_only| {
-        riss_scene::selection::triangles_in_rect(
-            &scene,
-            node,
-            &camera,
-            &viewport,
-            DVec2::ZERO,
-            DVec2::new(100.0, 100.0),
-            RectMode::Inside,
+        let query = RectQuery {
             visible_only,
-            &PickOptions::default(),
-        )
+            ..query
+        };
+        riss_scene::selection::triangles_in_rect(&scene, node, &query)
     };
     assert_eq!(everything(false).len(), 200);
     let visible = everything(true);
     // Only triangles outside the roof's footprint (x 0..5, z 0..5: 25 quads) remain.
     assert_eq!(visible.len(), 200 - 50);
+    // A section plane between the grid (y = 0) and the roof (y = 1), facing the viewer
+    // above, cuts the roof away: the visibility picks then see the whole grid.
+    let section = RectQuery {
+        visible_only: true,
+        options: PickOptions {
+            clip_plane: Some(Plane::from_normal_d(DVec3::Y, 0.5).unwrap()),
+            ..PickOptions::default()
+        },
+        ..query
+    };
+    assert_eq!(
+        riss_scene::selection::triangles_in_rect(&scene, node, &section).len(),
+        200
+    );
 }
 
 #[test]

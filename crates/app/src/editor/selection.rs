@@ -3,7 +3,7 @@
 
 use glam::DVec2;
 use riss_math::{Camera, Viewport};
-use riss_scene::selection::{RectMode, triangles_in_rect};
+use riss_scene::selection::{RectMode, RectQuery, triangles_in_rect};
 use riss_scene::{Hit, NodeId, PickOptions, Scene};
 
 /// How a click or box combines with the current selection.
@@ -125,9 +125,12 @@ pub fn nodes_in_rect(
             if !node.effectively_visible() || mesh.triangle_count() == 0 {
                 return false;
             }
-            let chosen = triangles_in_rect(
-                scene, id, camera, viewport, corner_a, corner_b, mode, false, &options,
-            );
+            let query = RectQuery {
+                mode,
+                options,
+                ..RectQuery::new(*camera, *viewport, corner_a, corner_b)
+            };
+            let chosen = triangles_in_rect(scene, id, &query);
             match mode {
                 RectMode::Inside => chosen.len() == mesh.triangle_count(),
                 RectMode::Touching => !chosen.is_empty(),

@@ -1,6 +1,7 @@
 //! Hover, picking, clicks, the 3D cursor, box and triangle selection.
 
 use super::*;
+use riss_scene::selection::RectQuery;
 
 impl EditorState {
     /// Updates what lies under the cursor (status bar; hovered triangle in triangle mode).
@@ -166,16 +167,16 @@ impl EditorState {
         {
             let before = self.doc.triangles.clone();
             let visible_only = p.mode != RenderMode::XRay;
+            let query = RectQuery {
+                mode: RectMode::Touching,
+                visible_only,
+                options,
+                ..RectQuery::new(p.view.camera, viewport, a, b)
+            };
             self.doc.triangles.select_in_rect(
                 &self.doc.scene,
                 active,
-                &p.view.camera,
-                &viewport,
-                a,
-                b,
-                RectMode::Touching,
-                visible_only,
-                &options,
+                &query,
                 select_mode(modifiers),
             );
             self.record_triangle_selection(before);
