@@ -3,7 +3,8 @@
 //!
 //! The fixtures are copies in the repository, so a clean clone runs all of this. The
 //! Stanford scans and the meshes without a licence are read from `../shared/data/meshes`
-//! when it exists; their tests print a note and pass when it does not.
+//! (or `$RISS_SHARED/data/meshes`) when it exists; their tests print a note and pass when
+//! it does not, unless `$RISS_SHARED` is set.
 
 use std::fs;
 use std::panic::catch_unwind;
@@ -27,20 +28,27 @@ fn bad_path(name: &str) -> PathBuf {
     data("bad-obj").join(name)
 }
 
-/// `../shared/data/meshes/<name>`, for the files that must not be in the repository.
+/// `<shared>/data/meshes/<name>`, for the files that must not be in the repository:
+/// `<shared>` is `$RISS_SHARED`, or `../shared` beside the repository. Without
+/// `$RISS_SHARED` a missing file skips its test with a note; with it, a missing file is a
+/// failure (the data was asked for).
 fn shared_mesh(name: &str) -> Option<PathBuf> {
-    let candidates = [
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/meshes"),
-        PathBuf::from("/work/shared/data/meshes"),
-    ];
-    let found = candidates
-        .iter()
-        .map(|dir| dir.join(name))
-        .find(|p| p.is_file());
-    if found.is_none() {
-        println!("note: {name} not found in ../shared/data/meshes; its test is skipped");
+    let asked = std::env::var_os("RISS_SHARED").map(PathBuf::from);
+    let shared = asked
+        .clone()
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
+    let path = shared.join("data/meshes").join(name);
+    if path.is_file() {
+        return Some(path);
     }
-    found
+    assert!(
+        asked.is_none(),
+        "{} not found, though RISS_SHARED names {}",
+        path.display(),
+        shared.display()
+    );
+    println!("note: {name} not found in ../shared/data/meshes; its test is skipped");
+    None
 }
 
 /// Text imported as if it were the file `name` (no material libraries read).
