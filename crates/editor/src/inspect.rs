@@ -54,13 +54,13 @@ pub struct PickReport {
     /// Barycentric (u, v, w) of the hit: P = u A + v B + w C.
     pub barycentric: DVec3,
     /// The hit point in the node's local coordinates.
-    pub point_local: DVec3,
+    pub point_in_local: DVec3,
     /// The hit point in world coordinates.
-    pub point_world: DVec3,
+    pub point_in_world: DVec3,
     /// Unit geometric normal in local coordinates.
-    pub normal_local: DVec3,
+    pub normal_in_local: DVec3,
     /// Unit geometric normal in world coordinates.
-    pub normal_world: DVec3,
+    pub normal_in_world: DVec3,
     /// Whether the ray hit the triangle's front (counter-clockwise) side.
     pub front_face: bool,
     /// Distance from the ray origin to the hit, world units (the hit's `t`: pick rays
@@ -80,10 +80,10 @@ impl PickReport {
             node: hit.node,
             triangle: hit.triangle,
             barycentric: hit.barycentric,
-            point_local: hit.point_local,
-            point_world: hit.point_world,
-            normal_local: hit.normal_local,
-            normal_world: hit.normal_world,
+            point_in_local: hit.point_in_local,
+            point_in_world: hit.point_in_world,
+            normal_in_local: hit.normal_in_local,
+            normal_in_world: hit.normal_in_world,
             front_face: hit.front_face,
             distance: hit.t,
             ray_origin,
@@ -97,10 +97,10 @@ impl PickReport {
             ("node id", self.node.to_string()),
             ("triangle", self.triangle.to_string()),
             ("barycentric", format_vec3(self.barycentric, precision)),
-            ("local point", format_vec3(self.point_local, precision)),
-            ("world point", format_vec3(self.point_world, precision)),
-            ("local normal", format_vec3(self.normal_local, precision)),
-            ("world normal", format_vec3(self.normal_world, precision)),
+            ("local point", format_vec3(self.point_in_local, precision)),
+            ("world point", format_vec3(self.point_in_world, precision)),
+            ("local normal", format_vec3(self.normal_in_local, precision)),
+            ("world normal", format_vec3(self.normal_in_world, precision)),
             (
                 "face",
                 if self.front_face { "front" } else { "back" }.to_owned(),
@@ -298,20 +298,20 @@ mod tests {
         assert_eq!(report.node_path, "root/box");
         assert_eq!(report.triangle, hit.triangle);
         assert_eq!(report.distance, hit.t);
-        assert!((report.distance - (report.point_world - origin).length()).abs() < 1e-9);
+        assert!((report.distance - (report.point_in_world - origin).length()).abs() < 1e-9);
         // The local point is the world point in the node's frame.
         let node = scene.node(cube).unwrap();
         let local_from_world = node.local_from_world().unwrap();
-        let expected_local = local_from_world.transform_point3(report.point_world);
+        let expected_local = local_from_world.transform_point3(report.point_in_world);
         assert!(
-            report.point_local.abs_diff_eq(expected_local, 1e-9),
+            report.point_in_local.abs_diff_eq(expected_local, 1e-9),
             "{} vs {expected_local}",
-            report.point_local
+            report.point_in_local
         );
         // The ray comes from above: it hits the cube's upper side from the front.
         assert!(report.front_face);
-        assert!(report.normal_world.dot(ray.direction()) < 0.0);
-        assert!((report.normal_world.length() - 1.0).abs() < 1e-12);
+        assert!(report.normal_in_world.dot(ray.direction()) < 0.0);
+        assert!((report.normal_in_world.length() - 1.0).abs() < 1e-12);
         assert!((report.barycentric.element_sum() - 1.0).abs() < 1e-9);
 
         let lines = report.lines(4);
@@ -321,11 +321,11 @@ mod tests {
         assert_eq!(value(&lines, "face"), "front");
         assert_eq!(
             value(&lines, "world point"),
-            format_vec3(hit.point_world, 4)
+            format_vec3(hit.point_in_world, 4)
         );
         assert_eq!(
             value(&lines, "local point"),
-            format_vec3(hit.point_local, 4)
+            format_vec3(hit.point_in_local, 4)
         );
         assert_eq!(value(&lines, "distance"), format_scalar(hit.t, 4));
         assert_eq!(value(&lines, "ray origin"), format_vec3(origin, 4));
@@ -333,7 +333,10 @@ mod tests {
         let text = report.to_clipboard_text(4);
         assert_eq!(text.lines().count(), lines.len());
         assert!(text.starts_with("node\troot/box\n"));
-        assert!(text.contains(&format!("world point\t{}", format_vec3(hit.point_world, 4))));
+        assert!(text.contains(&format!(
+            "world point\t{}",
+            format_vec3(hit.point_in_world, 4)
+        )));
         // Without an origin there is no origin line.
         assert_eq!(
             PickReport::new(&scene, &hit, None).lines(4).len(),

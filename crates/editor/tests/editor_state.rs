@@ -330,25 +330,25 @@ fn pick_report_local_point_is_the_world_point_in_node_coordinates() {
             let local = n
                 .local_from_world()
                 .unwrap()
-                .transform_point3(report.point_world);
+                .transform_point3(report.point_in_world);
             assert!(
-                report.point_local.abs_diff_eq(local, 1e-9),
+                report.point_in_local.abs_diff_eq(local, 1e-9),
                 "{name} in pane {pane}: {} vs {local}",
-                report.point_local
+                report.point_in_local
             );
             assert!(report.distance > 0.0, "{name} in pane {pane}");
             let origin = report.ray_origin.unwrap();
             assert!(
-                (report.point_world.distance(origin) - report.distance).abs() < 1e-9,
+                (report.point_in_world.distance(origin) - report.distance).abs() < 1e-9,
                 "{name} in pane {pane}"
             );
             // The hit lies under the click and on the node.
-            let back = to_pixel(&s, pane, report.point_world);
+            let back = to_pixel(&s, pane, report.point_in_world);
             assert!(back.distance(px) < 1e-6, "{name} in pane {pane}: {back}");
             let b = n.world_aabb();
             assert!(
-                b.min.cmple(report.point_world + 1e-9).all()
-                    && b.max.cmpge(report.point_world - 1e-9).all()
+                b.min.cmple(report.point_in_world + 1e-9).all()
+                    && b.max.cmpge(report.point_in_world - 1e-9).all()
             );
             assert_eq!(report.node_path, s.doc.scene.path(report.node).unwrap());
             checked += 1;
@@ -990,12 +990,12 @@ fn section_plane_cuts_away_what_lies_in_front() {
     let report = s.pick.clone().unwrap();
     assert_eq!(report.node, picked[0]);
     assert!(
-        report.point_world.y <= height + 1e-9,
+        report.point_in_world.y <= height + 1e-9,
         "{}",
-        report.point_world
+        report.point_in_world
     );
     for hit in s.hits(TOP, spot) {
-        assert!(hit.point_world.y <= height + 1e-9);
+        assert!(hit.point_in_world.y <= height + 1e-9);
     }
     // The gripper lies wholly above the plane: a click there finds nothing.
     s.click(TOP, grip, Modifiers::NONE);

@@ -84,7 +84,7 @@ pub struct GpuPick {
     /// The window depth.
     pub depth: f32,
     /// The depth unprojected to world space (f64).
-    pub point_world: DVec3,
+    pub point_in_world: DVec3,
 }
 
 /// An offscreen render read back: the image, the select buffer and the views.
@@ -113,12 +113,12 @@ impl Frame {
         let view = self.view_at(x, y)?;
         let id = self.picks.id(x, y)?;
         let depth = self.picks.depth_at(x, y)?;
-        let point_world = self.views[view].unproject(x, y, depth)?;
+        let point_in_world = self.views[view].unproject(x, y, depth)?;
         Some(GpuPick {
             view,
             id,
             depth,
-            point_world,
+            point_in_world,
         })
     }
 }
@@ -339,14 +339,14 @@ mod tests {
         for (pick, centre_x) in [(left, 0.0), (right, 100.0)] {
             let expected = DVec3::new(centre_x - 0.45, -0.25, z);
             assert!(
-                (pick.point_world - expected).length() < 1e-6,
+                (pick.point_in_world - expected).length() < 1e-6,
                 "{} vs {expected}",
-                pick.point_world
+                pick.point_in_world
             );
             // And it projects back to the pixel's centre at its depth.
             let view = &frame.views[pick.view];
             let window = riss_math::project(
-                pick.point_world,
+                pick.point_in_world,
                 &view.clip_from_world,
                 &view.rect.viewport(),
                 DepthRange::ZeroToOne,

@@ -162,8 +162,8 @@ fn the_select_buffer_names_node_and_triangle_and_its_depth_unprojects_onto_the_s
     let upper_left = frame.pick(48, 48).unwrap();
     assert_eq!((upper_left.id.node, upper_left.id.triangle), (41, 11));
     for pick in [lower_right, upper_left] {
-        assert!((pick.point_world.z - 0.5).abs() < 1e-5, "{pick:?}");
-        assert!(pick.point_world.x.abs() < 0.5 && pick.point_world.y.abs() < 0.5);
+        assert!((pick.point_in_world.z - 0.5).abs() < 1e-5, "{pick:?}");
+        assert!(pick.point_in_world.x.abs() < 0.5 && pick.point_in_world.y.abs() < 0.5);
     }
     // The same pixel read alone.
     let target = renderer.create_target(128, 128).unwrap();
@@ -311,7 +311,7 @@ fn a_section_removes_the_positive_side() {
     for y in 0..128 {
         for x in 0..128 {
             if let Some(pick) = frame.pick(x, y) {
-                assert!(pick.point_world.x <= 0.1 + 1e-4, "{x},{y}: {pick:?}");
+                assert!(pick.point_in_world.x <= 0.1 + 1e-4, "{x},{y}: {pick:?}");
                 kept += 1;
             }
         }

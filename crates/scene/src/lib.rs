@@ -12,8 +12,10 @@
 //! - Importers for OBJ and glTF ([`import`]), triangle selection ([`selection`]), and
 //!   saving: glTF/GLB scene files, OBJ export, crash-safe writes and autosave ([`persist`]).
 
+mod bvh;
 pub mod import;
 mod mesh;
+mod panics;
 pub mod persist;
 mod pick;
 mod scene;
@@ -21,7 +23,8 @@ pub mod selection;
 mod transform;
 
 pub use mesh::{Mesh, compute_vertex_normals};
-pub use pick::{Hit, PickOptions};
+pub use panics::panic_message;
+pub use pick::{Hit, HitError, PickOptions};
 pub use scene::{MeshId, Node, NodeId, RemovedSubtree, Scene, SceneStats};
 pub use transform::Transform;
 

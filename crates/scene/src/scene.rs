@@ -3,14 +3,10 @@
 use std::sync::Arc;
 
 use glam::{DAffine3, DVec3, Vec3A};
-use obvhs::{
-    aabb::Aabb as BvhAabb,
-    bvh2::reinsertion::ReinsertionOptimizer,
-    cwbvh::{CwBvh, bvh2_to_cwbvh::bvh2_to_cwbvh},
-    ploc::{PlocBuilder, PlocSearchDistance, SortPrecision},
-};
+use obvhs::{aabb::Aabb as BvhAabb, cwbvh::CwBvh};
 use riss_math::{Aabb, DAabb};
 
+use crate::bvh::build_cwbvh;
 use crate::{Mesh, SceneError, Transform, import::ImportedScene};
 
 /// A node's id. Ids are indices into the scene's arena and are never reused: a deleted
@@ -423,15 +419,7 @@ impl Scene {
         let node = self.get(id)?;
         let world = node.world_from_local;
         let old_parent = node.parent;
-        if let Some(p) = new_parent {
-            self.get(p)?;
-            if self.is_ancestor_or_self(id, p) {
-                return Err(SceneError::CycleInHierarchy {
-                    node: id.0,
-                    new_parent: p.0,
-                });
-            }
-        }
+        self.check_new_parent(id, new_parent)?;
         self.detach(id)?;
         match new_parent {
             Some(p) => self.node_mut(p)?.children.push(id),
@@ -454,6 +442,21 @@ impl Scene {
             self.refresh_ancestors(p);
         }
         self.rebuild_top_level();
+        Ok(())
+    }
+
+    /// Checks that `new_parent` (when given) is a live node that `id` may move under:
+    /// not `id` itself or one of its descendants, which would make a cycle.
+    fn check_new_parent(&self, id: NodeId, new_parent: Option<NodeId>) -> Result<(), SceneError> {
+        if let Some(p) = new_parent {
+            self.get(p)?;
+            if self.is_ancestor_or_self(id, p) {
+                return Err(SceneError::CycleInHierarchy {
+                    node: id.0,
+                    new_parent: p.0,
+                });
+            }
+        }
         Ok(())
     }
 
@@ -550,15 +553,7 @@ impl Scene {
         if !local.is_finite() {
             return Err(SceneError::NonFiniteTransform(id.0));
         }
-        if let Some(p) = new_parent {
-            self.get(p)?;
-            if self.is_ancestor_or_self(id, p) {
-                return Err(SceneError::CycleInHierarchy {
-                    node: id.0,
-                    new_parent: p.0,
-                });
-            }
-        }
+        self.check_new_parent(id, new_parent)?;
         let old_parent = self.get(id)?.parent;
         self.detach(id)?;
         let siblings = match new_parent {
@@ -725,25 +720,7 @@ impl Scene {
                 BvhAabb::new(Vec3A::from(relative.min), Vec3A::from(relative.max))
             })
             .collect();
-        if !crate::mesh::bvh_build_is_safe(&boxes) {
-            self.top_level = TopLevel {
-                nodes,
-                bvh: None,
-                origin,
-            };
-            return;
-        }
-        let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
-            PlocSearchDistance::Minimum,
-            &boxes,
-            (0..boxes.len() as u32).collect(),
-            SortPrecision::U64,
-            1,
-        );
-        ReinsertionOptimizer::default().run(&mut bvh2, 0.05, None);
-        let bvh = bvh2_to_cwbvh(&bvh2, 1, true, false);
-        let bvh =
-            (crate::mesh::cwbvh_depth(&bvh) < crate::mesh::MAX_TRAVERSAL_DEPTH).then_some(bvh);
+        let bvh = build_cwbvh(&boxes, 1);
         self.top_level = TopLevel { nodes, bvh, origin };
     }
 }

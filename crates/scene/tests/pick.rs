@@ -3,7 +3,7 @@
 
 use glam::{DQuat, DVec3, Vec3};
 use riss_math::{Plane, Ray, WatertightRay};
-use riss_scene::{Hit, Mesh, MeshId, NodeId, PickOptions, Scene, Transform};
+use riss_scene::{Hit, HitError, Mesh, MeshId, NodeId, PickOptions, Scene, Transform};
 
 mod common;
 use common::unit_cube;
@@ -18,17 +18,20 @@ fn ray(origin: [f64; 3], direction: [f64; 3]) -> Ray {
 
 fn check_hit_consistency(scene: &Scene, hit: &Hit, ray: &Ray) {
     assert!(
-        close(ray.at(hit.t), hit.point_world, 1e-9 * (1.0 + hit.t)),
+        close(ray.at(hit.t), hit.point_in_world, 1e-9 * (1.0 + hit.t)),
         "{hit:?}"
     );
     assert!((hit.barycentric.element_sum() - 1.0).abs() < 1e-12);
-    assert!((hit.normal_world.length() - 1.0).abs() < 1e-12);
-    assert!((hit.normal_local.length() - 1.0).abs() < 1e-12);
-    assert_eq!(hit.front_face, ray.direction().dot(hit.normal_world) < 0.0);
+    assert!((hit.normal_in_world.length() - 1.0).abs() < 1e-12);
+    assert!((hit.normal_in_local.length() - 1.0).abs() < 1e-12);
+    assert_eq!(
+        hit.front_face,
+        ray.direction().dot(hit.normal_in_world) < 0.0
+    );
     let node = scene.node(hit.node).unwrap();
     assert!(close(
-        node.world_from_local().transform_point3(hit.point_local),
-        hit.point_world,
+        node.world_from_local().transform_point3(hit.point_in_local),
+        hit.point_in_world,
         1e-9
     ));
     assert_eq!(scene.path(hit.node).unwrap(), hit.path);
@@ -53,8 +56,8 @@ fn picks_a_cube_face_in_local_coordinates() {
         hit.triangle
     );
     assert!((hit.t - 4.5).abs() < 1e-12);
-    assert!(close(hit.point_local, DVec3::new(0.2, 0.1, 0.5), 1e-12));
-    assert!(close(hit.normal_local, DVec3::Z, 1e-12) && hit.front_face);
+    assert!(close(hit.point_in_local, DVec3::new(0.2, 0.1, 0.5), 1e-12));
+    assert!(close(hit.normal_in_local, DVec3::Z, 1e-12) && hit.front_face);
     check_hit_consistency(&scene, &hit, &r);
     // From inside, the same face is hit from the back.
     let inside = ray([0.2, 0.1, 0.0], [0.0, 0.0, 1.0]);
@@ -85,12 +88,12 @@ fn scaled_and_rotated_nodes_give_world_distances_and_unit_normals() {
     let r = Ray::new(face_center + face_normal * 7.0, -face_normal).unwrap();
     let hit = scene.pick(&r).unwrap();
     assert!((hit.t - 7.0).abs() < 1e-9, "t in world units: {}", hit.t);
-    assert!(close(hit.point_local, DVec3::new(0.5, 0.0, 0.0), 1e-9));
+    assert!(close(hit.point_in_local, DVec3::new(0.5, 0.0, 0.0), 1e-9));
     assert!(
-        close(hit.normal_world, face_normal, 1e-9),
+        close(hit.normal_in_world, face_normal, 1e-9),
         "inverse transpose normal"
     );
-    assert!(close(hit.normal_local, DVec3::X, 1e-12));
+    assert!(close(hit.normal_in_local, DVec3::X, 1e-12));
     check_hit_consistency(&scene, &hit, &r);
     // The world normal is perpendicular to the world-space triangle.
     let mesh = scene
@@ -100,7 +103,8 @@ fn scaled_and_rotated_nodes_give_world_distances_and_unit_normals() {
         .triangle_vertices(hit.triangle as usize)
         .map(|p| world.transform_point3(p));
     assert!(
-        (b - a).dot(hit.normal_world).abs() < 1e-9 && (c - a).dot(hit.normal_world).abs() < 1e-9
+        (b - a).dot(hit.normal_in_world).abs() < 1e-9
+            && (c - a).dot(hit.normal_in_world).abs() < 1e-9
     );
 }
 
@@ -120,15 +124,96 @@ fn mirrored_nodes_keep_outward_normals_and_front_faces() {
     let hit = scene.pick(&r).unwrap();
     assert_eq!(hit.node, node);
     assert!((hit.t - 4.5).abs() < 1e-12);
-    assert!(close(hit.point_local, DVec3::new(-0.5, 0.1, 0.2), 1e-12));
-    assert!(close(hit.normal_local, -DVec3::X, 1e-12));
+    assert!(close(hit.point_in_local, DVec3::new(-0.5, 0.1, 0.2), 1e-12));
+    assert!(close(hit.normal_in_local, -DVec3::X, 1e-12));
     assert!(
-        close(hit.normal_world, DVec3::X, 1e-12),
+        close(hit.normal_in_world, DVec3::X, 1e-12),
         "outward in world: {}",
-        hit.normal_world
+        hit.normal_in_world
     );
     assert!(hit.front_face, "hit from outside is the front face");
     check_hit_consistency(&scene, &hit, &r);
+}
+
+#[test]
+fn hit_at_a_world_point_matches_the_pick_there() {
+    // Non-uniform scale, rotation and a mirror: the cases where normals go wrong.
+    let mut scene = Scene::new();
+    let cube = scene.add_mesh(unit_cube());
+    let transform = Transform {
+        translation: DVec3::new(1.0, -2.0, 3.0),
+        rotation: DQuat::from_rotation_y(0.5) * DQuat::from_rotation_x(0.3),
+        scale: DVec3::new(-2.0, 3.0, 0.5),
+    };
+    let node = scene.add_node(None, "n", transform, Some(cube)).unwrap();
+    let world = scene.node(node).unwrap().world_from_local();
+    for target_in_local in [
+        DVec3::new(0.5, 0.1, -0.2),
+        DVec3::new(-0.2, 0.5, 0.3),
+        DVec3::new(0.1, -0.3, -0.5),
+    ] {
+        let target = world.transform_point3(target_in_local);
+        let r = Ray::new(
+            target + DVec3::new(3.0, 4.0, 5.0),
+            DVec3::new(-3.0, -4.0, -5.0),
+        )
+        .unwrap();
+        let picked = scene.pick(&r).unwrap();
+        let at = scene
+            .hit_at(picked.node, picked.triangle, picked.point_in_world, &r)
+            .unwrap();
+        assert_eq!((at.node, at.triangle), (picked.node, picked.triangle));
+        assert_eq!(at.path, picked.path);
+        assert!((at.t - picked.t).abs() < 1e-9, "{} vs {}", at.t, picked.t);
+        assert!(close(at.point_in_world, picked.point_in_world, 0.0));
+        assert!(close(at.point_in_local, picked.point_in_local, 1e-9));
+        assert!(close(at.barycentric, picked.barycentric, 1e-9));
+        assert_eq!(at.normal_in_local, picked.normal_in_local);
+        assert_eq!(at.normal_in_world, picked.normal_in_world);
+        assert_eq!(at.front_face, picked.front_face);
+        check_hit_consistency(&scene, &at, &r);
+    }
+}
+
+#[test]
+fn hit_at_refuses_what_names_no_triangle() {
+    let mut scene = Scene::new();
+    let cube = scene.add_mesh(unit_cube());
+    let node = scene
+        .add_node(None, "box", Transform::IDENTITY, Some(cube))
+        .unwrap();
+    let empty = scene
+        .add_node(None, "empty", Transform::IDENTITY, None)
+        .unwrap();
+    let flat = scene
+        .add_node(
+            None,
+            "flat",
+            Transform {
+                scale: DVec3::new(1.0, 0.0, 1.0),
+                ..Transform::IDENTITY
+            },
+            Some(cube),
+        )
+        .unwrap();
+    let r = ray([0.0, 0.0, 5.0], [0.0, 0.0, -1.0]);
+    let p = DVec3::new(0.0, 0.0, 0.5);
+    assert!(scene.hit_at(node, 2, p, &r).is_ok());
+    assert_eq!(
+        scene.hit_at(node, 12, p, &r),
+        Err(HitError::NoSuchTriangle {
+            node,
+            triangle: 12,
+            triangles: 12
+        })
+    );
+    assert_eq!(scene.hit_at(empty, 0, p, &r), Err(HitError::NoMesh(empty)));
+    assert_eq!(scene.hit_at(flat, 0, p, &r), Err(HitError::Singular(flat)));
+    let gone = NodeId::from_index(99);
+    assert_eq!(
+        scene.hit_at(gone, 0, p, &r),
+        Err(HitError::NoSuchNode(gone))
+    );
 }
 
 #[test]
@@ -269,7 +354,7 @@ fn far_from_the_origin_local_points_stay_exact() {
         .unwrap();
         let hit = scene.pick(&r).unwrap();
         assert_eq!(hit.node, part);
-        worst = worst.max((hit.point_local - target_local).length());
+        worst = worst.max((hit.point_in_local - target_local).length());
     }
     assert!(worst < 1e-4, "local point error {worst}");
     // f64 end to end keeps this far below the requirement.

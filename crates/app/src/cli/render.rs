@@ -22,7 +22,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use glam::DVec2;
-use riss_math::{DAabb, Viewport, barycentric};
+use riss_math::{DAabb, Viewport};
 use riss_render::{Frame, PixelRect, RenderMode, Renderer, RgbaImage, Shading, View};
 use riss_scene::{Hit, Scene};
 
@@ -175,11 +175,8 @@ pub fn render_pick_view(scene: &Scene, view: ViewKind, size: SizeArg) -> Result<
 
 /// The hit the select buffer reports at pixel (x, y): the node and triangle from the id
 /// buffer; the world point from the depth, unprojected with the view's f64 inverse
-/// clip_from_world at the pixel's centre; everything else derived from those two as the
-/// CPU pick derives it: the local point (the world point through local_from_world),
-/// barycentrics of its projection onto the triangle's plane, the triangle's geometric
-/// normals (local, and world through the inverse transpose), t along the pixel's pick ray,
-/// and front_face from the ray direction and the normal. `None` for the background.
+/// clip_from_world at the pixel's centre; everything else finished by [`Scene::hit_at`]
+/// as the CPU pick finishes its hits. `None` for the background.
 pub fn gpu_hit(scene: &Scene, frame: &Frame, x: u32, y: u32) -> Result<Option<Hit>, Error> {
     let Some(pick) = frame.pick(x, y) else {
         return Ok(None);
@@ -198,30 +195,15 @@ pub fn gpu_hit(scene: &Scene, frame: &Frame, x: u32, y: u32) -> Result<Option<Hi
         ))
     };
     let node_id = node_for_pick(scene, pick.id.node).ok_or_else(stale)?;
-    let node = scene.node(node_id).ok_or_else(stale)?;
-    let mesh = node.mesh().and_then(|m| scene.mesh(m)).ok_or_else(stale)?;
-    if pick.id.triangle as usize >= mesh.triangle_count() {
-        return Err(stale());
-    }
-    let local_from_world = node.local_from_world().ok_or_else(stale)?;
-    let point_world = pick.point_world;
-    let point_local = local_from_world.transform_point3(point_world);
-    let [a, b, c] = mesh.triangle_vertices(pick.id.triangle as usize);
-    let normal_local = (b - a).cross(c - a).normalize_or_zero();
-    let normal_world = (local_from_world.matrix3.transpose() * normal_local).normalize_or_zero();
-    let barycentric = barycentric(point_local, a, b, c).unwrap_or(glam::DVec3::NAN);
-    Ok(Some(Hit {
-        node: node_id,
-        path: scene.path(node_id).unwrap_or_default(),
-        triangle: pick.id.triangle,
-        t: (point_world - ray.origin()).dot(ray.direction()),
-        point_world,
-        point_local,
-        barycentric,
-        normal_local,
-        normal_world,
-        front_face: ray.direction().dot(normal_world) < 0.0,
-    }))
+    let hit = scene
+        .hit_at(node_id, pick.id.triangle, pick.point_in_world, &ray)
+        .map_err(|e| {
+            Error::GpuPick(format!(
+                "pixel {x},{y}: the select buffer names {:?}, which the scene cannot answer: {e}",
+                pick.id
+            ))
+        })?;
+    Ok(Some(hit))
 }
 
 /// The answers of `riss pick --gpu`, one per query in order: pixel queries only, from

@@ -352,7 +352,7 @@ impl RissApp {
             triangles: (self.state.mode == SelectionMode::Triangles)
                 .then_some(&self.state.doc.triangles),
             hovered,
-            picked_point: self.state.pick.as_ref().map(|p| p.point_world),
+            picked_point: self.state.pick.as_ref().map(|p| p.point_in_world),
         };
         let list = Arc::new(build_draw_list(
             &self.state.doc.scene,

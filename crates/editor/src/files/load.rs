@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 
 use riss_scene::import::{Format, ImportError, ImportWarning};
 use riss_scene::persist::{FileStamp, PersistError};
-use riss_scene::{Mesh, MeshId, Scene};
+use riss_scene::{Mesh, MeshId, Scene, panic_message};
 
 use crate::Error;
 
@@ -362,15 +362,6 @@ impl<P: MeshPrepare> LoadJob<P> {
             ),
         )
     }
-}
-
-/// The text of a caught panic's payload.
-fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| (*s).to_owned())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic".to_owned())
 }
 
 impl<P: MeshPrepare> Drop for LoadJob<P> {

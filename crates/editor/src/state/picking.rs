@@ -1,6 +1,7 @@
 //! Hover, picking, clicks, the 3D cursor, box and triangle selection.
 
 use super::*;
+use riss_scene::selection::RectQuery;
 
 impl EditorState {
     /// Updates what lies under the cursor (status bar; hovered triangle in triangle mode).
@@ -33,8 +34,8 @@ impl EditorState {
             pane,
             pixel,
             world_on_plane,
-            hit_world: hit.as_ref().map(|h| h.point_world),
-            node: hit.map(|h| (h.node, h.path, h.point_local)),
+            hit_world: hit.as_ref().map(|h| h.point_in_world),
+            node: hit.map(|h| (h.node, h.path, h.point_in_local)),
             triangle,
         });
         if old_triangle != triangle {
@@ -75,7 +76,7 @@ impl EditorState {
         if self.measuring {
             if let Some(hit) = hits.first() {
                 self.measure.add(MeasurePoint {
-                    world: hit.point_world,
+                    world: hit.point_in_world,
                     node_path: hit.path.clone(),
                 });
                 let hit = hit.clone();
@@ -127,7 +128,7 @@ impl EditorState {
             return;
         };
         if let Some(hit) = self.doc.scene.pick_with(&ray, &self.pick_options(pane)) {
-            self.cursor_3d = hit.point_world;
+            self.cursor_3d = hit.point_in_world;
         } else {
             let camera = self.panes[pane].view.camera;
             let forward = camera.forward().unwrap_or(DVec3::NEG_Z);
@@ -166,16 +167,16 @@ impl EditorState {
         {
             let before = self.doc.triangles.clone();
             let visible_only = p.mode != ViewMode::XRay;
+            let query = RectQuery {
+                mode: RectMode::Touching,
+                visible_only,
+                options,
+                ..RectQuery::new(p.view.camera, viewport, a, b)
+            };
             self.doc.triangles.select_in_rect(
                 &self.doc.scene,
                 active,
-                &p.view.camera,
-                &viewport,
-                a,
-                b,
-                RectMode::Touching,
-                visible_only,
-                &options,
+                &query,
                 select_mode(modifiers),
             );
             self.record_triangle_selection(before);
