@@ -2,9 +2,8 @@
 //! Shift to add, Ctrl to toggle, and box selection.
 
 use glam::DVec2;
-use riss_math::{Camera, Viewport};
-use riss_scene::selection::{RectMode, RectQuery, triangles_in_rect};
-use riss_scene::{Hit, NodeId, PickOptions, Scene};
+use riss_scene::selection::{RectMode, RectQuery, kept_triangle_count, triangles_in_rect};
+use riss_scene::{Hit, NodeId, Scene};
 
 /// How a click or box combines with the current selection.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -99,18 +98,17 @@ pub fn apply_many(selected: &[NodeId], chosen: &[NodeId], op: SelectOp) -> Vec<N
     }
 }
 
-/// The shown nodes that a box from `corner_a` to `corner_b` (pixels) in the view
-/// selects: with [`RectMode::Inside`] nodes whose every triangle lies inside, with
-/// [`RectMode::Touching`] nodes with any triangle touching it; in depth-first order.
-pub fn nodes_in_rect(
-    scene: &Scene,
-    camera: &Camera,
-    viewport: &Viewport,
-    corner_a: DVec2,
-    corner_b: DVec2,
-    mode: RectMode,
-) -> Vec<NodeId> {
-    let options = PickOptions::default();
+/// The shown nodes that a box selects (`query`'s rectangle in its view; its
+/// `visible_only` is not used): with [`RectMode::Inside`] nodes whose every triangle lies
+/// inside, with [`RectMode::Touching`] nodes with any triangle touching it; in depth-first
+/// order. The query's section plane counts as in click picking: what it cuts away whole is
+/// not there (a node cut away whole is never selected; a node cut in part is inside when
+/// what is left of it is).
+pub fn nodes_in_rect(scene: &Scene, query: &RectQuery) -> Vec<NodeId> {
+    let query = RectQuery {
+        visible_only: false,
+        ..*query
+    };
     scene
         .depth_first()
         .into_iter()
@@ -119,20 +117,16 @@ pub fn nodes_in_rect(
             let Some(node) = scene.node(id) else {
                 return false;
             };
-            let Some(mesh) = node.mesh().and_then(|m| scene.mesh(m)) else {
-                return false;
-            };
-            if !node.effectively_visible() || mesh.triangle_count() == 0 {
+            if !node.effectively_visible() {
                 return false;
             }
-            let query = RectQuery {
-                mode,
-                options,
-                ..RectQuery::new(*camera, *viewport, corner_a, corner_b)
-            };
+            let kept = kept_triangle_count(scene, id, &query.options);
+            if kept == 0 {
+                return false;
+            }
             let chosen = triangles_in_rect(scene, id, &query);
-            match mode {
-                RectMode::Inside => chosen.len() == mesh.triangle_count(),
+            match query.mode {
+                RectMode::Inside => chosen.len() == kept,
                 RectMode::Touching => !chosen.is_empty(),
             }
         })
@@ -145,7 +139,8 @@ mod tests {
     use crate::files::{SceneSource, load_scene};
     use crate::views::{ViewKind, frame_all};
     use glam::DVec3;
-    use riss_math::Ray;
+    use riss_math::{Ray, Viewport};
+    use riss_scene::PickOptions;
 
     #[test]
     fn repeated_clicks_cycle_through_what_lies_behind() {
@@ -211,11 +206,7 @@ mod tests {
         let camera = frame_all(ViewKind::Top, scene.visible_world_aabb(), 800, 600);
         let everything = nodes_in_rect(
             &scene,
-            &camera,
-            &viewport,
-            DVec2::ZERO,
-            DVec2::new(800.0, 600.0),
-            RectMode::Inside,
+            &RectQuery::new(camera, viewport, DVec2::ZERO, DVec2::new(800.0, 600.0)),
         );
         let shown = scene
             .nodes()
@@ -232,13 +223,13 @@ mod tests {
             .project_to_pixel(DVec3::new(0.0, 1.0, 0.0), &viewport)
             .unwrap()
             .truncate();
+        let small = RectQuery::new(camera, viewport, centre - 2.0, centre + 2.0);
         let touching = nodes_in_rect(
             &scene,
-            &camera,
-            &viewport,
-            centre - 2.0,
-            centre + 2.0,
-            RectMode::Touching,
+            &RectQuery {
+                mode: RectMode::Touching,
+                ..small
+            },
         );
         let paths: Vec<String> = touching.iter().map(|&id| scene.path(id).unwrap()).collect();
         assert!(paths.iter().any(|p| p.ends_with("/column")), "{paths:?}");
@@ -247,14 +238,7 @@ mod tests {
             "{paths:?}"
         );
         assert!(!paths.iter().any(|p| p.contains("bolt")), "{paths:?}");
-        let inside = nodes_in_rect(
-            &scene,
-            &camera,
-            &viewport,
-            centre - 2.0,
-            centre + 2.0,
-            RectMode::Inside,
-        );
+        let inside = nodes_in_rect(&scene, &small);
         assert!(inside.is_empty(), "{inside:?}");
     }
 }

@@ -1019,6 +1019,44 @@ fn section_plane_cuts_away_what_lies_in_front() {
     assert!(s.section_plane(TOP).is_none());
 }
 
+/// Box select respects the pane's section as click select does: what the section cuts
+/// away whole is not selected, and a node cut in part is inside when what is left is.
+#[test]
+fn box_select_respects_the_section_plane() {
+    let mut s = editor();
+    let gripper = id(&s, "gripper");
+    let (a, b) = screen_rect(&s, TOP, &world_box(&s, gripper), 3.0);
+    s.box_select(TOP, a, b, ALT);
+    assert!(
+        s.doc.selected.contains(&gripper),
+        "uncut, the box touches the gripper"
+    );
+
+    s.set_section(TOP, 0.5);
+    s.box_select(TOP, a, b, ALT);
+    assert!(
+        !s.doc.selected.contains(&gripper),
+        "the gripper lies wholly above the section: {:?}",
+        s.doc.selected
+    );
+    s.box_select(TOP, DVec2::ZERO, PANE_SIZE, Modifiers::NONE);
+    let plane = s.section_plane(TOP).unwrap();
+    for &node in &s.doc.selected {
+        let b = world_box(&s, node);
+        assert!(
+            b.corners().iter().any(|&c| plane.signed_distance(c) <= 0.0),
+            "{} is cut away whole but selected",
+            s.doc.scene.path(node).unwrap()
+        );
+    }
+    assert!(!s.doc.selected.contains(&gripper));
+    assert!(
+        s.doc.selected.contains(&id(&s, "base_plate")),
+        "the plate below the section stays: {:?}",
+        s.doc.selected
+    );
+}
+
 // ----- outliner edits ---------------------------------------------------------------
 
 #[test]

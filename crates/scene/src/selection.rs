@@ -261,7 +261,8 @@ impl TriangleSelection {
 /// A rectangle selection in a view: the triangles of a node whose projection in
 /// `camera`'s view of `viewport` lies inside (or touches, by `mode`) the pixel rectangle
 /// with corners `corner_a` and `corner_b` (in either order). Triangles with a corner
-/// behind the eye are never chosen.
+/// behind the eye are never chosen, nor are triangles that the options' section plane
+/// cuts away whole (every corner on its cut side), as click picking never finds them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RectQuery {
     /// The view's camera.
@@ -277,8 +278,8 @@ pub struct RectQuery {
     /// Whether a triangle counts only when the pick through the pixel of its centroid
     /// finds it (nothing of the scene in front of it there).
     pub visible_only: bool,
-    /// The options of those visibility picks: a view's section plane hides what lies in
-    /// front of it, as it does for click picking. Used only with `visible_only`.
+    /// The view's pick options: its section plane hides what lies in front of it, as it
+    /// does for click picking (and the visibility picks of `visible_only` use them).
     pub options: PickOptions,
 }
 
@@ -330,9 +331,17 @@ pub fn triangles_in_rect(scene: &Scene, node: NodeId, query: &RectQuery) -> Vec<
         let clip: DVec4 = clip_from_local * p.extend(1.0);
         (clip.w > 0.0).then(|| viewport.pixel_from_ndc(clip.truncate().truncate() / clip.w))
     };
+    let world_from_local = n.world_from_local();
     let mut chosen = Vec::new();
     for triangle in 0..mesh.triangle_count() {
         let [a, b, c] = mesh.triangle_vertices(triangle);
+        if let Some(plane) = &options.clip_plane
+            && [a, b, c]
+                .iter()
+                .all(|&p| plane.signed_distance(world_from_local.transform_point3(p)) > 0.0)
+        {
+            continue;
+        }
         let (Some(pa), Some(pb), Some(pc)) = (to_pixel(a), to_pixel(b), to_pixel(c)) else {
             continue;
         };
@@ -358,6 +367,29 @@ pub fn triangles_in_rect(scene: &Scene, node: NodeId, query: &RectQuery) -> Vec<
         chosen.push(triangle as u32);
     }
     chosen
+}
+
+/// How many triangles of `node` the section plane of `options` leaves (all of them
+/// without one): those with a corner on the kept side. A box that must hold a node whole
+/// holds these.
+pub fn kept_triangle_count(scene: &Scene, node: NodeId, options: &PickOptions) -> usize {
+    let Some(n) = scene.node(node) else {
+        return 0;
+    };
+    let Some(mesh) = n.mesh().and_then(|m| scene.mesh(m)) else {
+        return 0;
+    };
+    let Some(plane) = &options.clip_plane else {
+        return mesh.triangle_count();
+    };
+    let world_from_local = n.world_from_local();
+    (0..mesh.triangle_count())
+        .filter(|&triangle| {
+            mesh.triangle_vertices(triangle)
+                .iter()
+                .any(|&p| plane.signed_distance(world_from_local.transform_point3(p)) <= 0.0)
+        })
+        .count()
 }
 
 /// Separating-axis test of a 2D triangle against an axis-aligned rectangle: they overlap

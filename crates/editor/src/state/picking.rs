@@ -182,7 +182,12 @@ impl EditorState {
             self.record_triangle_selection(before);
             return;
         }
-        let chosen = nodes_in_rect(&self.doc.scene, &p.view.camera, &viewport, a, b, rect_mode);
+        let query = RectQuery {
+            mode: rect_mode,
+            options,
+            ..RectQuery::new(p.view.camera, viewport, a, b)
+        };
+        let chosen = nodes_in_rect(&self.doc.scene, &query);
         let after = apply_many(&self.doc.selected, &chosen, modifiers.select_op());
         self.set_selection(after);
     }
