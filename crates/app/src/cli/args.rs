@@ -30,7 +30,7 @@ SCENE is an .obj, .gltf or .glb file; '-' or 'default' is the built-in default s
 #[command(name = "riss", version, about, long_about = None, args_conflicts_with_subcommands = true)]
 pub struct Cli {
     /// What to do; without one, the `riss` binary opens the editor window (on FILE, or
-    /// the default scene), and [`run`] prints the default scene's hierarchy.
+    /// the default scene), and `riss::cli::run` prints the default scene's hierarchy.
     #[command(subcommand)]
     pub command: Option<Command>,
     /// The scene the editor opens (.obj, .gltf, .glb); it must exist, so that a mistyped
@@ -268,7 +268,7 @@ pub struct ConvertArgs {
 /// Which views `riss render` draws.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ViewChoice {
-    /// The 2x2 layout ([`LAYOUT_2X2`]).
+    /// The 2x2 layout (front, side / top, perspective).
     All,
     /// One view filling the image.
     One(ViewKind),

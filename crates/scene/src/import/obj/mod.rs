@@ -1,7 +1,7 @@
 //! Guarded Wavefront OBJ import.
 //!
 //! tobj 4.0.5 does the parsing, but it is not safe on hostile input and it is wrong on
-//! some valid input (DESIGN.md, "Known pitfalls"; `../shared/data/bad-obj/README.md`).
+//! some valid input (the hostile inputs are in the fuzz corpus; see docs/fuzzing.md).
 //! So the import runs in four steps, each of which exists because of one of tobj's
 //! failings:
 //!
