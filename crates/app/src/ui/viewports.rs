@@ -547,7 +547,7 @@ fn overlays(
             && hover.pane == index
         {
             painter.line_segment(
-                [p, to_screen(hover.pixel)],
+                [p, to_screen(hover.point)],
                 egui::Stroke::new(1.0, egui::Color32::from_white_alpha(120)),
             );
         }

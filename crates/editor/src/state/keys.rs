@@ -70,7 +70,7 @@ impl EditorState {
                     Action::Rotate => ToolKind::Rotate,
                     _ => ToolKind::Scale,
                 };
-                let cursor = self.hover_pixel(pane);
+                let cursor = self.hover_point(pane);
                 self.begin_tool(kind, pane, cursor, false);
             }
             Action::DeselectAll => self.deselect_all(),
@@ -116,10 +116,10 @@ impl EditorState {
         true
     }
 
-    fn hover_pixel(&self, pane: usize) -> DVec2 {
+    fn hover_point(&self, pane: usize) -> DVec2 {
         self.hover
             .as_ref()
             .filter(|h| h.pane == pane)
-            .map_or(self.panes[pane].size * 0.5, |h| h.pixel)
+            .map_or(self.panes[pane].size * 0.5, |h| h.point)
     }
 }

@@ -78,12 +78,14 @@ pub struct Pane {
     /// How far the section plane has moved into the model along the view direction: 0
     /// shows everything, 1 cuts everything away.
     pub section: f64,
-    /// The viewport's size in pixels at the last layout.
+    /// The pane's size at the last layout, in points: the window's logical pixels, the
+    /// units of every cursor position the editor is given (the views render at points
+    /// times the window's pixels per point).
     pub size: DVec2,
 }
 
 impl Pane {
-    /// The pane's viewport (its own pixel coordinates, origin top-left).
+    /// The pane's viewport, in points (origin top-left).
     pub fn viewport(&self) -> Viewport {
         Viewport::new(0.0, 0.0, self.size.x.max(1.0), self.size.y.max(1.0))
     }
@@ -94,8 +96,8 @@ impl Pane {
 pub struct HoverInfo {
     /// The pane under the cursor.
     pub pane: usize,
-    /// The cursor in the pane's pixels.
-    pub pixel: DVec2,
+    /// The cursor in the pane's points.
+    pub point: DVec2,
     /// The cursor on the view plane through the camera's centre, world coordinates.
     pub world_on_plane: DVec3,
     /// The node under the cursor, its path and the hit point in its local coordinates.
@@ -148,7 +150,7 @@ pub struct EditorState {
     /// Decimals shown in the inspector and status bar.
     pub precision: usize,
     cycler: ClickCycler,
-    /// The pane of the last click: the cycler's pixels are that pane's.
+    /// The pane of the last click: the cycler's points are that pane's.
     cycler_pane: Option<usize>,
     laid_out: [bool; 4],
     tool: Option<ActiveTool>,
@@ -161,7 +163,7 @@ pub struct EditorState {
 
 impl EditorState {
     /// An editor on `scene`, every view framing it; `size` is the first guess of a pane's
-    /// pixel size (layout corrects it).
+    /// size in points (layout corrects it).
     pub fn new(scene: Scene) -> Self {
         let size = DVec2::new(640.0, 400.0);
         let bounds = scene.visible_world_aabb();
@@ -287,7 +289,7 @@ impl EditorState {
         self.doc.selected.last().copied()
     }
 
-    /// Sets a pane's pixel size from the layout, keeping the visible height of
+    /// Sets a pane's size in points from the layout, keeping the visible height of
     /// orthographic views (the width follows the aspect).
     pub fn set_pane_size(&mut self, pane: usize, size: DVec2) {
         let size = size.max(DVec2::ONE);

@@ -59,10 +59,10 @@ impl EditorState {
         }
     }
 
-    /// The world ray through a pixel of a pane.
-    pub fn ray(&self, pane: usize, pixel: DVec2) -> Option<Ray> {
+    /// The world ray through a point of a pane.
+    pub fn ray(&self, pane: usize, point: DVec2) -> Option<Ray> {
         let p = self.panes.get(pane)?;
-        p.view.camera.pick_ray(&p.viewport(), pixel).ok()
+        p.view.camera.pick_ray(&p.viewport(), point).ok()
     }
 
     fn after_navigation(&mut self, pane: usize) {
@@ -81,7 +81,7 @@ impl EditorState {
         self.touch();
     }
 
-    /// Pans a pane by a cursor motion in pixels.
+    /// Pans a pane by a cursor motion in points.
     pub fn pan(&mut self, pane: usize, delta: DVec2) {
         let Some(p) = self.panes.get_mut(pane) else {
             return;

@@ -5,13 +5,13 @@ use riss_scene::selection::RectQuery;
 
 impl EditorState {
     /// Updates what lies under the cursor (status bar; hovered triangle in triangle mode).
-    pub fn hover(&mut self, pane: usize, pixel: DVec2) {
+    pub fn hover(&mut self, pane: usize, point: DVec2) {
         // The tool first, so that the hover below sees the parts where they are now. Only
-        // the tool's own pane moves it: other panes' pixels are another coordinate system.
+        // the tool's own pane moves it: other panes' points are another coordinate system.
         if self.tool.as_ref().is_some_and(|t| t.pane == pane) {
-            self.tool_update(pixel);
+            self.tool_update(point);
         }
-        let Some(ray) = self.ray(pane, pixel) else {
+        let Some(ray) = self.ray(pane, point) else {
             self.hover = None;
             return;
         };
@@ -32,7 +32,7 @@ impl EditorState {
         let old_triangle = self.hover.as_ref().and_then(|h| h.triangle);
         self.hover = Some(HoverInfo {
             pane,
-            pixel,
+            point,
             world_on_plane,
             hit_world: hit.as_ref().map(|h| h.point_in_world),
             node: hit.map(|h| (h.node, h.path, h.point_in_local)),
@@ -51,28 +51,28 @@ impl EditorState {
         self.hover = None;
     }
 
-    /// Every hit along the ray through a pixel, nearest first.
-    pub fn hits(&self, pane: usize, pixel: DVec2) -> Vec<Hit> {
-        let Some(ray) = self.ray(pane, pixel) else {
+    /// Every hit along the ray through a point of a pane, nearest first.
+    pub fn hits(&self, pane: usize, point: DVec2) -> Vec<Hit> {
+        let Some(ray) = self.ray(pane, point) else {
             return Vec::new();
         };
         self.doc.scene.pick_all(&ray, &self.pick_options(pane))
     }
 
-    fn report(&mut self, pane: usize, pixel: DVec2, hit: &Hit) {
-        let origin = self.ray(pane, pixel).map(|r| r.origin());
+    fn report(&mut self, pane: usize, point: DVec2, hit: &Hit) {
+        let origin = self.ray(pane, point).map(|r| r.origin());
         self.pick = Some(PickReport::new(&self.doc.scene, hit, origin));
         self.touch();
     }
 
     /// A left click in a pane: measures, selects triangles or selects nodes (the
     /// nearest; again at the same spot, the next one behind; Shift adds, Ctrl toggles).
-    pub fn click(&mut self, pane: usize, pixel: DVec2, modifiers: Modifiers) {
+    pub fn click(&mut self, pane: usize, point: DVec2, modifiers: Modifiers) {
         if self.tool.is_some() {
             self.tool_confirm();
             return;
         }
-        let hits = self.hits(pane, pixel);
+        let hits = self.hits(pane, point);
         if self.measuring {
             if let Some(hit) = hits.first() {
                 self.measure.add(MeasurePoint {
@@ -80,14 +80,14 @@ impl EditorState {
                     node_path: hit.path.clone(),
                 });
                 let hit = hit.clone();
-                self.report(pane, pixel, &hit);
+                self.report(pane, point, &hit);
             }
             return;
         }
         if self.mode == SelectionMode::Triangles
             && let Some(active) = self.active_node()
         {
-            let Some(ray) = self.ray(pane, pixel) else {
+            let Some(ray) = self.ray(pane, point) else {
                 return;
             };
             let options = self.pick_options(pane);
@@ -98,7 +98,7 @@ impl EditorState {
                     self.doc
                         .triangles
                         .apply(&self.doc.scene, active, &[hit.triangle], mode);
-                    self.report(pane, pixel, &hit);
+                    self.report(pane, point, &hit);
                 }
                 None if mode == SelectMode::Replace => self.doc.triangles.clear_node(active),
                 None => {}
@@ -106,25 +106,25 @@ impl EditorState {
             self.record_triangle_selection(before);
             return;
         }
-        // The same pixel in another pane is another spot: start at the nearest there.
+        // The same point in another pane is another spot: start at the nearest there.
         if self.cycler_pane != Some(pane) {
             self.cycler.reset();
             self.cycler_pane = Some(pane);
         }
-        let clicked = self.cycler.click(pixel, &hits);
+        let clicked = self.cycler.click(point, &hits);
         if let Some(node) = clicked
             && let Some(hit) = hits.iter().find(|h| h.node == node).cloned()
         {
-            self.report(pane, pixel, &hit);
+            self.report(pane, point, &hit);
         }
         let after = apply_click(&self.doc.selected, clicked, modifiers.select_op());
         self.set_selection(after);
     }
 
-    /// Places the 3D cursor (Shift+right click): on the surface under the pixel, or on
+    /// Places the 3D cursor (Shift+right click): on the surface under the point, or on
     /// the view plane keeping the cursor's depth along the view direction.
-    pub fn place_cursor(&mut self, pane: usize, pixel: DVec2) {
-        let Some(ray) = self.ray(pane, pixel) else {
+    pub fn place_cursor(&mut self, pane: usize, point: DVec2) {
+        let Some(ray) = self.ray(pane, point) else {
             return;
         };
         if let Some(hit) = self.doc.scene.pick_with(&ray, &self.pick_options(pane)) {

@@ -74,7 +74,7 @@ impl EditorState {
         }
     }
 
-    /// Moves the tool in progress to a cursor position (pixels of its pane).
+    /// Moves the tool in progress to a cursor position (points of its pane).
     pub fn tool_update(&mut self, cursor: DVec2) {
         let Some(active) = &mut self.tool else {
             return;
