@@ -24,17 +24,10 @@ pub enum Error {
     /// The command line could not be parsed (or asked for help/version).
     #[error("{0}")]
     Usage(#[from] clap::Error),
-    /// The scene file could not be imported; the message names the file.
+    /// Loading, saving or exporting a scene failed (riss-editor's error: an import, a
+    /// scene that cannot be built, a write); the message names the file.
     #[error(transparent)]
-    Import(#[from] riss_scene::import::ImportError),
-    /// The imported data could not be turned into a scene graph.
-    #[error("{}: cannot build the scene: {source}", path.display())]
-    BuildScene {
-        /// The scene file (or the default scene's name).
-        path: PathBuf,
-        /// What riss-scene refused.
-        source: riss_scene::SceneError,
-    },
+    Editor(#[from] riss_editor::Error),
     /// Saving or converting failed; the target file is unchanged.
     #[error(transparent)]
     Persist(#[from] riss_scene::persist::PersistError),
@@ -91,14 +84,4 @@ pub enum Error {
     /// The output could not be serialized as JSON.
     #[error("cannot write JSON: {0}")]
     Json(#[from] serde_json::Error),
-}
-
-impl From<riss_editor::Error> for Error {
-    fn from(error: riss_editor::Error) -> Self {
-        match error {
-            riss_editor::Error::Import(e) => Error::Import(e),
-            riss_editor::Error::BuildScene { path, source } => Error::BuildScene { path, source },
-            riss_editor::Error::Persist(e) => Error::Persist(e),
-        }
-    }
 }

@@ -773,7 +773,10 @@ fn a_missing_file_is_an_error_naming_it() {
         vec!["pick", missing, "--ray=0,0,0,1,0,0"],
     ] {
         let err = run(&args).unwrap_err();
-        assert!(matches!(err, Error::Import(_)), "{err:?}");
+        assert!(
+            matches!(err, Error::Editor(riss_editor::Error::Import(_))),
+            "{err:?}"
+        );
         assert!(err.to_string().contains("no_such_scene.obj"), "{err}");
         let (code, out, stderr) = binary(&args);
         assert_eq!(code, Some(1), "{stderr}");
