@@ -7,6 +7,7 @@ use std::process::Command;
 use glam::{DMat4, DVec3};
 use riss::Error;
 use riss_editor::files::{SceneSource, load_scene};
+use riss_editor::views::ViewKind;
 use serde_json::Value;
 
 /// Runs the command line in process; stdout and stderr as strings.
@@ -957,4 +958,44 @@ fn the_editor_file_argument_must_exist() {
     let (code, _, stderr) = binary(&["frobnicate"]);
     assert_eq!(code, Some(2), "{stderr}");
     assert!(stderr.contains("no subcommand \"frobnicate\""), "{stderr}");
+}
+
+/// `riss render --view all` is a three-view drawing: front, side and top at one scale,
+/// front and top sharing X (one column), front and side sharing heights (one row).
+#[test]
+fn render_all_lays_out_the_three_views_at_one_scale_and_aligned() {
+    let scene = load_scene(&SceneSource::Default).unwrap().scene;
+    let bounds = scene.visible_world_aabb();
+    let views = riss::cli::layout(riss::cli::ViewChoice::All, 1601, 1201, bounds).unwrap();
+    let find = |kind: ViewKind| views.iter().find(|(k, _)| *k == kind).unwrap().1.clone();
+    let (front, side, top) = (
+        find(ViewKind::Front),
+        find(ViewKind::Side),
+        find(ViewKind::Top),
+    );
+    let scale = |view: &riss_render::View| match view.camera.projection {
+        riss_math::Projection::Orthographic { height, .. } => height / f64::from(view.rect.height),
+        riss_math::Projection::Perspective { .. } => panic!("orthographic expected"),
+    };
+    assert!((scale(&front) - scale(&side)).abs() < 1e-12 * scale(&front));
+    assert!((scale(&front) - scale(&top)).abs() < 1e-12 * scale(&front));
+    let pixel = |view: &riss_render::View, point: DVec3| {
+        view.camera
+            .project_to_pixel(point, &view.rect.viewport())
+            .unwrap()
+    };
+    for point in [
+        bounds.min,
+        bounds.max,
+        bounds.center(),
+        DVec3::new(0.3, 1.2, -0.4),
+    ] {
+        let (f, s, t) = (
+            pixel(&front, point),
+            pixel(&side, point),
+            pixel(&top, point),
+        );
+        assert!((f.x - t.x).abs() < 1e-6, "{point}: front {f}, top {t}");
+        assert!((f.y - s.y).abs() < 1e-6, "{point}: front {f}, side {s}");
+    }
 }

@@ -10,9 +10,11 @@
 //! Front (Aufriss), top right Side (Kreuzriss), bottom left Top (Grundriss), bottom right
 //! Perspective. Front sits above Top and beside Side, so that Front and Top share the X
 //! axis column-wise and Front and Side share the Y axis row-wise (first-angle-style
-//! alignment as in the lecture's Haupt-Risse). Each quadrant (or the whole image for one
-//! view) gets the view's starting camera, [`frame_all`] of the scene's
-//! visible world box for that rectangle's size. The default size is 1600x1200.
+//! alignment as in the lecture's Haupt-Risse). The three orthographic quadrants are one
+//! three-view drawing: framed together at one common scale and aligned
+//! ([`frame_all_linked`] of the scene's visible world box), as the editor's linked views
+//! are; one view alone is [`frame_all`] for the whole image. The default size is
+//! 1600x1200.
 //!
 //! The PNG is written to a temporary file in the output's folder and renamed over the
 //! output at the end, so a failure never leaves a half-written image.
@@ -30,7 +32,7 @@ use super::args::{ModeArg, PickArgs, QueryRef, RenderArgs, ShadingArg, SizeArg, 
 use crate::Error;
 use crate::draw_list::{GpuScene, Highlights, build_draw_list, node_for_pick};
 use riss_editor::files::{SceneSource, load_scene};
-use riss_editor::views::{LAYOUT_2X2, ViewKind, frame_all};
+use riss_editor::views::{LAYOUT_2X2, ViewKind, frame_all, frame_all_linked};
 
 impl From<ModeArg> for RenderMode {
     fn from(mode: ModeArg) -> Self {
@@ -52,34 +54,51 @@ impl From<ShadingArg> for Shading {
 }
 
 /// The views of `choice` for a `width` x `height` image of a scene with this visible
-/// world box, each with its starting camera ([`frame_all`] for its own rectangle).
+/// world box, each with its starting camera. One view is [`frame_all`] for the whole
+/// image; the 2x2 layout is a three-view drawing: its three orthographic views are linked
+/// ([`frame_all_linked`]) at one common scale, front and top aligned in X, front and side
+/// in height, as the editor's linked views are.
 pub fn layout(
     choice: ViewChoice,
     width: u32,
     height: u32,
     bounds: DAabb,
 ) -> Result<Vec<(ViewKind, View)>, Error> {
-    let rects: Vec<(ViewKind, PixelRect)> = match choice {
-        ViewChoice::One(kind) => vec![(kind, PixelRect::full(width, height))],
+    match choice {
+        ViewChoice::One(kind) => {
+            let camera = frame_all(kind, bounds, width, height);
+            Ok(vec![(
+                kind,
+                View::new(camera, PixelRect::full(width, height)),
+            )])
+        }
         ViewChoice::All => {
             if width < 2 || height < 2 {
                 return Err(Error::RenderOption(format!(
                     "--view all needs an image of at least 2x2 pixels, not {width}x{height}"
                 )));
             }
-            LAYOUT_2X2
+            let rects: Vec<(ViewKind, PixelRect)> = LAYOUT_2X2
                 .into_iter()
                 .zip(PixelRect::quadrants(width, height))
-                .collect()
+                .collect();
+            let sizes: Vec<(ViewKind, DVec2)> = rects
+                .iter()
+                .map(|&(kind, rect)| {
+                    (
+                        kind,
+                        DVec2::new(f64::from(rect.width), f64::from(rect.height)),
+                    )
+                })
+                .collect();
+            let cameras = frame_all_linked(&sizes, bounds);
+            Ok(rects
+                .into_iter()
+                .zip(cameras)
+                .map(|((kind, rect), camera)| (kind, View::new(camera, rect)))
+                .collect())
         }
-    };
-    Ok(rects
-        .into_iter()
-        .map(|(kind, rect)| {
-            let camera = frame_all(kind, bounds, rect.width, rect.height);
-            (kind, View::new(camera, rect))
-        })
-        .collect())
+    }
 }
 
 /// Writes a PNG through a temporary file in the same folder, renamed over `path` when

@@ -1,6 +1,7 @@
 //! Views: navigation, framing, view kinds and projections, sections, linked views.
 
 use super::*;
+use crate::views::common_scale;
 
 impl EditorState {
     /// The section plane of a pane, or `None` when its slider is at 0. The plane is
@@ -139,16 +140,12 @@ impl EditorState {
         if self.linked_views && kind.is_orthographic() {
             // Linked views share one scale: the one at which `bounds` fits every linked
             // view, so that framing in one view does not crop the others.
-            let scale = self
+            let views: Vec<(ViewKind, DVec2)> = self
                 .panes
                 .iter()
-                .filter(|other| other.view.kind.is_orthographic())
-                .map(|other| {
-                    let (w, h) = (other.size.x as u32, other.size.y as u32);
-                    ViewState::framed(other.view.kind, bounds, w, h)
-                        .units_per_pixel(&other.viewport())
-                })
-                .fold(0.0, f64::max);
+                .map(|other| (other.view.kind, other.size))
+                .collect();
+            let scale = common_scale(&views, bounds).unwrap_or(0.0);
             let p = &mut self.panes[pane];
             let height = scale * p.viewport().height;
             if let Projection::Orthographic { height: h, .. } = &mut p.view.camera.projection

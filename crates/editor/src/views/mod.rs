@@ -18,7 +18,7 @@
 use std::fmt;
 use std::str::FromStr;
 
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 use riss_math::{Camera, DAabb, Projection};
 
 mod state;
@@ -333,9 +333,101 @@ pub fn frame_all(view: ViewKind, bounds: DAabb, width: u32, height: u32) -> Came
     }
 }
 
+/// The scale (world units per pixel) at which `bounds` fits every orthographic view of
+/// `views` (kind, and size in pixels or points) as [`frame_all`] frames it: the largest
+/// of their own scales, so that no view crops. Perspective views do not count. `None` when
+/// no view is orthographic or the scale is not finite.
+pub fn common_scale(views: &[(ViewKind, DVec2)], bounds: DAabb) -> Option<f64> {
+    let scale = views
+        .iter()
+        .filter(|(kind, _)| kind.is_orthographic())
+        .filter_map(|&(kind, size)| {
+            let Projection::Orthographic { height, .. } =
+                frame_all(kind, bounds, size.x as u32, size.y as u32).projection
+            else {
+                return None;
+            };
+            Some(height / size.y.max(1.0))
+        })
+        .fold(f64::NAN, f64::max);
+    (scale.is_finite() && scale > 0.0).then_some(scale)
+}
+
+/// The cameras `views` (kind and size) start with when their orthographic views are
+/// linked, as the editor's views and a three-view drawing are: each is [`frame_all`], and
+/// every orthographic one shows [`common_scale`] world units per pixel. Since each looks
+/// at the box centre, views that share an axis (front and top share X, front and side
+/// share Y, top and side share Z) show it at the same place along that axis: a view laid
+/// out beside or below another lines up with it.
+pub fn frame_all_linked(views: &[(ViewKind, DVec2)], bounds: DAabb) -> Vec<Camera> {
+    let scale = common_scale(views, bounds);
+    views
+        .iter()
+        .map(|&(kind, size)| {
+            let mut camera = frame_all(kind, bounds, size.x as u32, size.y as u32);
+            if let (Some(scale), Projection::Orthographic { height, .. }) =
+                (scale, &mut camera.projection)
+            {
+                *height = scale * size.y.max(1.0);
+            }
+            camera
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn linked_views_share_one_scale_and_line_up() {
+        let bounds = DAabb::new(DVec3::new(-1.0, 0.0, -3.0), DVec3::new(5.0, 2.0, 1.0));
+        let size = DVec2::new(640.0, 480.0);
+        let views: Vec<(ViewKind, DVec2)> = LAYOUT_2X2.iter().map(|&k| (k, size)).collect();
+        let cameras = frame_all_linked(&views, bounds);
+        let viewport = Viewport::full(size.x, size.y);
+        let scales: Vec<f64> = cameras
+            .iter()
+            .filter_map(|c| match c.projection {
+                Projection::Orthographic { height, .. } => Some(height / size.y),
+                Projection::Perspective { .. } => None,
+            })
+            .collect();
+        assert_eq!(scales.len(), 3);
+        assert!(scales.iter().all(|&s| s == scales[0]), "{scales:?}");
+        assert_eq!(Some(scales[0]), common_scale(&views, bounds));
+        // The widest view alone sets the scale: no view crops the box.
+        for (camera, (kind, _)) in cameras.iter().zip(&views) {
+            for corner in bounds.corners() {
+                let p = camera.project_to_pixel(corner, &viewport).unwrap();
+                assert!(
+                    p.x >= 0.0 && p.x <= size.x && p.y >= 0.0 && p.y <= size.y,
+                    "{kind}: {corner} at {p}"
+                );
+            }
+        }
+        // A point lies at the same column in front and top, at the same row in front
+        // and side.
+        let [front, side, top, _] = [0, 1, 2, 3].map(|i| cameras[i]);
+        for point in [DVec3::new(4.0, 1.5, -2.0), DVec3::new(-0.5, 0.25, 0.5)] {
+            let f = front.project_to_pixel(point, &viewport).unwrap();
+            let t = top.project_to_pixel(point, &viewport).unwrap();
+            let s = side.project_to_pixel(point, &viewport).unwrap();
+            assert!((f.x - t.x).abs() < 1e-9, "front {f} top {t}");
+            assert!((f.y - s.y).abs() < 1e-9, "front {f} side {s}");
+        }
+        // Framed alone, the views would not share a scale.
+        let alone: Vec<f64> = views[..3]
+            .iter()
+            .map(
+                |&(kind, size)| match frame_all(kind, bounds, 640, 480).projection {
+                    Projection::Orthographic { height, .. } => height / size.y,
+                    Projection::Perspective { .. } => unreachable!(),
+                },
+            )
+            .collect();
+        assert!(alone.iter().any(|&s| s != alone[0]), "{alone:?}");
+    }
     use glam::DVec2;
     use riss_math::{DepthRange, Viewport};
 
