@@ -646,15 +646,49 @@ fn malformed_numbers_are_errors_naming_the_line() {
 }
 
 #[test]
-fn nul_bytes_and_utf16_are_clear_errors() {
+fn nul_bytes_are_clear_errors() {
     let (line, message) = parse_error(&bad_path("repro_nul-byte.obj"));
     assert_eq!(line, 2);
     assert!(message.contains("NUL"), "{message}");
-    let (line, message) = parse_error(&bad_path("box_UTF16BE.obj"));
-    assert_eq!(line, 1);
-    assert!(message.contains("UTF-16"), "{message}");
     let fuzz = bad_path("clusterfuzz-testcase-minimized-fuzz_ParseFromString-4877060179886080");
     assert!(parse_error(&fuzz).1.contains("NUL"));
+}
+
+/// UTF-16 with a byte order mark (big or little endian) is decoded: the same box as its
+/// UTF-8 text.
+#[test]
+fn utf16_files_with_a_byte_order_mark_load() {
+    let path = bad_path("box_UTF16BE.obj");
+    let big_endian = std::fs::read(&path).unwrap();
+    let units: Vec<u16> = big_endian[2..]
+        .chunks_exact(2)
+        .map(|p| u16::from_be_bytes([p[0], p[1]]))
+        .collect();
+    let utf8 = String::from_utf16(&units).unwrap();
+    let expected = import_obj_bytes(&path, utf8.as_bytes(), None).unwrap();
+    assert_eq!(triangle_count(&expected), 12, "a box of 6 quads");
+    let from_be = import_obj_bytes(&path, &big_endian, None).unwrap();
+    assert_eq!(from_be.meshes, expected.meshes);
+    let mut little_endian = vec![0xFF, 0xFE];
+    little_endian.extend(units.iter().flat_map(|u| u.to_le_bytes()));
+    let from_le = import_obj_bytes(&path, &little_endian, None).unwrap();
+    assert_eq!(from_le.meshes, expected.meshes);
+    // Broken UTF-16 is an error naming the line: an unpaired surrogate on line 2, and
+    // half a character at the end.
+    let mut broken = vec![0xFF, 0xFE];
+    broken.extend("v 0 0 0\nv ".encode_utf16().flat_map(|u| u.to_le_bytes()));
+    broken.extend(0xD800u16.to_le_bytes());
+    let message = import_obj_bytes(&path, &broken, None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        message.contains(":2:") && message.contains("surrogate"),
+        "{message}"
+    );
+    let mut odd = little_endian.clone();
+    odd.push(b'v');
+    let message = import_obj_bytes(&path, &odd, None).unwrap_err().to_string();
+    assert!(message.contains("half a character"), "{message}");
 }
 
 #[test]

@@ -6,8 +6,9 @@
 //! failings:
 //!
 //! 1. **Decode**: tobj fails a whole file on one non-UTF-8 byte, so text that is not
-//!    UTF-8 is decoded as Latin-1 (every byte is one char). A NUL byte or a UTF-16 byte
-//!    order mark is an error: such files are binary or UTF-16, not OBJ.
+//!    UTF-8 is decoded as Latin-1 (every byte is one char). Text with a UTF-16 byte order
+//!    mark is decoded from UTF-16. A NUL byte elsewhere is an error: such files are
+//!    binary, not OBJ.
 //! 2. **Scan**: one linear pass over the lines, with running `v`/`vt`/`vn` counts, that
 //!    rejects everything tobj would reject (with the line, which tobj never reports) and
 //!    everything tobj would accept wrongly: face indices that are 0, out of range or
@@ -108,8 +109,8 @@ pub fn import_obj(path: &Path) -> Result<ImportedScene, ImportError> {
 /// name (the file stem). Material libraries are read from `material_dir`; with `None`, no
 /// file is opened at all (each `mtllib` gives a warning), which is what a fuzzer wants.
 ///
-/// Errors ([`ImportError::Parse`], naming the file and the 1-based line): a NUL byte or
-/// UTF-16 text; a malformed `v`/`vt`/`vn`; a non-finite position (NaN, infinity, or a
+/// Errors ([`ImportError::Parse`], naming the file and the 1-based line): a NUL byte (or
+/// invalid UTF-16 in a file with a UTF-16 byte order mark); a malformed `v`/`vt`/`vn`; a non-finite position (NaN, infinity, or a
 /// number too large for `f32`); a face index that is not a number, is 0, or refers to an
 /// element not defined before its line; more elements than [`MAX_ELEMENTS`] allows.
 /// Warnings: faces with fewer than 3 vertices and `l`/`p` elements (dropped); normals
