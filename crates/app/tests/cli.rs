@@ -967,7 +967,7 @@ fn render_all_lays_out_the_three_views_at_one_scale_and_aligned() {
     let scene = load_scene(&SceneSource::Default).unwrap().scene;
     let bounds = scene.visible_world_aabb();
     let views = riss::cli::layout(riss::cli::ViewChoice::All, 1601, 1201, bounds).unwrap();
-    let find = |kind: ViewKind| views.iter().find(|(k, _)| *k == kind).unwrap().1.clone();
+    let find = |kind: ViewKind| views.iter().find(|(k, _)| *k == kind).unwrap().1;
     let (front, side, top) = (
         find(ViewKind::Front),
         find(ViewKind::Side),
