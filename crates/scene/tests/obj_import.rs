@@ -659,7 +659,7 @@ fn nul_bytes_are_clear_errors() {
 #[test]
 fn utf16_files_with_a_byte_order_mark_load() {
     let path = bad_path("box_UTF16BE.obj");
-    let big_endian = std::fs::read(&path).unwrap();
+    let big_endian = fs::read(&path).unwrap();
     let units: Vec<u16> = big_endian[2..]
         .chunks_exact(2)
         .map(|p| u16::from_be_bytes([p[0], p[1]]))
