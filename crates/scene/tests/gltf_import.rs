@@ -999,3 +999,116 @@ fn damaged_files_never_panic() {
     }
     assert!(imports > 1000);
 }
+
+// ---------------------------------------------------------------------------------------
+// Valid glTF 2.0 that the `gltf` crate alone refuses (tests/data/gltf-lenient)
+// ---------------------------------------------------------------------------------------
+
+fn lenient_file(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/gltf-lenient")
+        .join(name)
+}
+
+fn lenient(name: &str) -> ImportedScene {
+    import_gltf(&lenient_file(name)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn lenient_files_pass_the_khronos_validator() {
+    let script =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tools/gltf-validator/validate.mjs");
+    assert!(
+        script
+            .parent()
+            .unwrap()
+            .join("node_modules/gltf-validator")
+            .exists(),
+        "the glTF validator is not installed: run `npm ci --prefix tools/gltf-validator`"
+    );
+    let mut files: Vec<PathBuf> = std::fs::read_dir(lenient_file(""))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    assert!(files.len() >= 4);
+    let output = std::process::Command::new("node")
+        .arg(&script)
+        .args(&files)
+        .output()
+        .expect("node runs");
+    let report = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "validator errors:\n{report}");
+    assert_eq!(
+        report.matches("\"errors\":0").count(),
+        files.len(),
+        "{report}"
+    );
+}
+
+#[test]
+fn accessor_without_buffer_view_is_zeros_with_sparse_values() {
+    let scene = lenient("sparse_without_buffer_view.gltf");
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    let mesh = &scene.meshes[0];
+    assert_eq!(
+        mesh.positions,
+        [
+            Vec3::ZERO,
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(0.0, 3.0, 0.0)
+        ]
+    );
+    assert_eq!(mesh.indices, [0, 1, 2]);
+    assert_eq!(face_normal(mesh, 0), Vec3::new(0.0, 0.0, 6.0));
+}
+
+#[test]
+fn texture_with_extension_only_image_keeps_the_material_colour() {
+    let scene = lenient("webp_only_texture.gltf");
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    let mesh = &scene.meshes[0];
+    assert_eq!(mesh.color, [0.25, 0.5, 0.75, 1.0]);
+    assert_eq!(mesh.positions[2], Vec3::new(0.0, 3.0, 0.0));
+}
+
+#[test]
+fn without_scenes_every_root_node_is_imported_and_pointer_animations_ignored() {
+    let scene = lenient("no_scenes_animation_pointer.gltf");
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    let names: Vec<&str> = scene.nodes.iter().map(|n| n.name.as_str()).collect();
+    assert_eq!(names, ["a", "child", "b"]);
+    let parents: Vec<Option<usize>> = scene.nodes.iter().map(|n| n.parent).collect();
+    assert_eq!(parents, [None, Some(0), None]);
+    assert_eq!(scene.nodes[1].translation, DVec3::new(0.0, 0.0, 1.0));
+    assert_eq!(scene.nodes[2].translation, DVec3::new(5.0, 0.0, 0.0));
+    // One mesh, instanced by both root nodes.
+    assert_eq!(scene.meshes.len(), 1);
+    assert_eq!(scene.nodes[0].mesh, Some(0));
+    assert_eq!(scene.nodes[2].mesh, Some(0));
+    assert_eq!(scene.meshes[0].positions[1], Vec3::new(2.0, 0.0, 0.0));
+}
+
+#[test]
+fn default_scene_without_nodes_is_empty() {
+    let scene = lenient("scene_without_nodes.gltf");
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    assert!(scene.nodes.is_empty());
+    assert!(scene.meshes.is_empty());
+}
+
+#[test]
+fn unknown_required_extension_is_still_refused_by_name() {
+    let json = r#"{"asset":{"version":"2.0"},"extensionsUsed":["EXT_unknown_thing"],
+        "extensionsRequired":["EXT_unknown_thing"]}"#;
+    let message = load_err("req.gltf", json.as_bytes(), "/extensionsRequired/0");
+    assert!(message.contains("EXT_unknown_thing"), "{message}");
+}
+
+#[test]
+fn broken_animation_json_still_reports_the_line() {
+    // The lenient second parse drops animations, but a syntax error anywhere is reported
+    // where it is in the file.
+    let json = "{\"asset\":{\"version\":\"2.0\"},\n\"animations\":[{\"channels\":[}]}";
+    load_err("anim.gltf", json.as_bytes(), "line 2 column");
+}

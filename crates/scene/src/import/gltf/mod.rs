@@ -177,7 +177,12 @@ fn parse_json(
         .unwrap_or(json_bytes);
     let end = text.iter().rposition(|&b| b != 0).map_or(0, |i| i + 1);
     let text = &text[..end];
-    json::deserialize::from_slice::<json::Root>(text).map_err(|e| {
+    let strict = json::deserialize::from_slice::<json::Root>(text);
+    let strict = match strict {
+        Err(e) if e.is_data() => lenient_parse(text).ok_or(e),
+        other => other,
+    };
+    strict.map_err(|e| {
         let (line, column) = (e.line(), e.column());
         let full = e.to_string();
         let suffix = format!(" at line {line} column {column}");
@@ -197,6 +202,49 @@ fn parse_json(
         }
         ctx.error(format!("line {line} column {column}"), message)
     })
+}
+
+/// Second try for valid glTF 2.0 that the `gltf` crate's model cannot deserialize: a
+/// scene without `nodes` (optional in glTF, required by the crate) gets an empty list, and
+/// animations are dropped, because riss does not import them and a KHR_animation_pointer
+/// channel has no `node`, which the crate requires. `None` when the text still does not
+/// deserialize; the caller then reports the first attempt's error, whose line and column
+/// refer to the file rather than to this rewritten text.
+fn lenient_parse(text: &[u8]) -> Option<json::Root> {
+    let mut value: json::Value = json::deserialize::from_slice(text).ok()?;
+    let object = value.as_object_mut()?;
+    object.remove("animations");
+    if let Some(json::Value::Array(scenes)) = object.get_mut("scenes") {
+        for scene in scenes.iter_mut().filter_map(json::Value::as_object_mut) {
+            scene
+                .entry("nodes")
+                .or_insert_with(|| json::Value::Array(Vec::new()));
+        }
+    }
+    let text = json::serialize::to_vec(&value).ok()?;
+    json::deserialize::from_slice(&text).ok()
+}
+
+/// Extensions riss may be required to support although the `gltf` crate does not know
+/// them: textures are never read (only material colours), so image formats that live in extensions do not matter.
+const ACCEPTED_REQUIRED_EXTENSIONS: &[&str] =
+    &["KHR_texture_basisu", "EXT_texture_webp", "MSFT_texture_dds"];
+
+/// Whether a `gltf` crate validation problem is one that glTF 2.0 allows and riss handles
+/// (see `docs/decisions/0009-gltf-leniency.md`).
+fn is_lenient(pointer: &str, error: &json::validation::Error, value: Option<&str>) -> bool {
+    use json::validation::Error;
+    let segments: Vec<&str> = pointer.split('/').skip(1).collect();
+    match (segments.as_slice(), error) {
+        // An accessor without a bufferView is all zeros (the reader fills them in).
+        (["accessors", _, "bufferView"], Error::Missing) => true,
+        // A texture whose image is only in an extension: riss never reads textures.
+        (["textures", _, "source"], Error::Missing) => true,
+        (["extensionsRequired", _], Error::Unsupported) => {
+            value.is_some_and(|v| ACCEPTED_REQUIRED_EXTENSIONS.contains(&v))
+        }
+        _ => false,
+    }
 }
 
 /// Checks that the `gltf` crate's validation assumes instead of checking.
@@ -226,25 +274,38 @@ fn check_before_validation(ctx: &Ctx, root: &json::Root) -> Result<(), ImportErr
 }
 
 /// Runs the `gltf` crate's validation and maps its first problem to a JSON pointer.
+///
+/// Problems that glTF 2.0 allows and riss handles ([`is_lenient`]) are left out.
 fn validate(ctx: &Ctx, root: json::Root) -> Result<json::Root, ImportError> {
-    match gltf::Document::from_json(root) {
-        Ok(document) => Ok(document.into_json()),
-        Err(gltf::Error::Validation(errors)) => {
-            let describe = |(path, error): &(json::Path, json::validation::Error)| {
-                let (pointer, value) = path_to_pointer(path.as_str());
-                let what = match error {
-                    json::validation::Error::IndexOutOfBounds => "index out of range",
-                    json::validation::Error::Invalid => "invalid value",
-                    json::validation::Error::Missing => "required property missing",
-                    json::validation::Error::Oversize => "size exceeds the limits of this system",
-                    json::validation::Error::Unsupported => "not supported",
+    use json::validation::Validate;
+    let mut found = Vec::new();
+    root.validate(&root, json::Path::new, &mut |path, error| {
+        let (pointer, value) = path_to_pointer(path().as_str());
+        if !is_lenient(&pointer, &error, value.as_deref()) {
+            found.push((pointer, value, error));
+        }
+    });
+    match found {
+        found if found.is_empty() => Ok(root),
+        errors => {
+            let describe =
+                |(pointer, value, error): &(String, Option<String>, json::validation::Error)| {
+                    let (pointer, value) = (pointer.clone(), value.clone());
+                    let what = match error {
+                        json::validation::Error::IndexOutOfBounds => "index out of range",
+                        json::validation::Error::Invalid => "invalid value",
+                        json::validation::Error::Missing => "required property missing",
+                        json::validation::Error::Oversize => {
+                            "size exceeds the limits of this system"
+                        }
+                        json::validation::Error::Unsupported => "not supported",
+                    };
+                    let what = match value {
+                        Some(value) => format!("{what} ({value:?})"),
+                        None => what.to_owned(),
+                    };
+                    (pointer, what)
                 };
-                let what = match value {
-                    Some(value) => format!("{what} ({value:?})"),
-                    None => what.to_owned(),
-                };
-                (pointer, what)
-            };
             let Some(first) = errors.first() else {
                 return Err(ctx.error("(document)", "validation failed"));
             };
@@ -267,7 +328,6 @@ fn validate(ctx: &Ctx, root: json::Root) -> Result<json::Root, ImportError> {
             }
             Err(ctx.error(pointer, message))
         }
-        Err(other) => Err(ctx.error("(document)", other.to_string())),
     }
 }
 
