@@ -1112,3 +1112,26 @@ fn broken_animation_json_still_reports_the_line() {
     let json = "{\"asset\":{\"version\":\"2.0\"},\n\"animations\":[{\"channels\":[}]}";
     load_err("anim.gltf", json.as_bytes(), "line 2 column");
 }
+
+#[test]
+fn position_without_min_max_loads_with_a_warning_naming_the_accessor() {
+    let mut doc = Doc::default();
+    let view = doc.vec3_view(&[[0.0, -1.0, 0.0], [4.0, 0.0, 0.5], [0.0, 2.0, 0.0]]);
+    let p = doc.accessor(format!(
+        r#"{{"bufferView":{view},"componentType":5126,"count":3,"type":"VEC3"}}"#
+    ));
+    let json = doc.gltf(&format!(
+        r#""meshes":[{{"primitives":[{{"attributes":{{"POSITION":{p}}}}}]}}],
+"nodes":[{{"mesh":0}}],"scenes":[{{"nodes":[0]}}]"#
+    ));
+    let scene = load(&json);
+    assert_eq!(scene.meshes[0].positions[1], Vec3::new(4.0, 0.0, 0.5));
+    assert_eq!(scene.warnings.len(), 1, "{:?}", scene.warnings);
+    let message = &scene.warnings[0].message;
+    assert!(
+        message.starts_with(&format!("/accessors/{p}: ")),
+        "{message}"
+    );
+    assert!(message.contains("min [0.0, -1.0, 0.0]"), "{message}");
+    assert!(message.contains("max [4.0, 2.0, 0.5]"), "{message}");
+}

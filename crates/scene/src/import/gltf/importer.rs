@@ -315,6 +315,7 @@ impl Importer<'_> {
                 ));
             }
             let prim_positions = self.read_vec3(position_accessor, &pos_ptr)?;
+            self.warn_missing_bounds(position_accessor, &prim_positions);
             if let Some((k, v)) = prim_positions
                 .iter()
                 .enumerate()
@@ -474,6 +475,33 @@ impl Importer<'_> {
             normals: Some(normals),
             color: color.unwrap_or([1.0; 4]),
         })
+    }
+
+    /// Warns when a POSITION accessor lacks the `min`/`max` glTF requires of it; riss
+    /// computes the bounds itself (they are named in the warning), so nothing else changes.
+    fn warn_missing_bounds(&mut self, accessor: usize, positions: &[[f32; 3]]) {
+        let Some(a) = self.root.accessors.get(accessor) else {
+            return;
+        };
+        if a.min.is_some() && a.max.is_some() {
+            return;
+        }
+        let mut min = [f32::INFINITY; 3];
+        let mut max = [f32::NEG_INFINITY; 3];
+        for v in positions {
+            for k in 0..3 {
+                min[k] = min[k].min(v[k]);
+                max[k] = max[k].max(v[k]);
+            }
+        }
+        self.ctx.warn(
+            &format!("/accessors/{accessor}"),
+            format!(
+                "POSITION accessor has no min/max; computed from its {} vertices: min {min:?}, \
+                 max {max:?}",
+                positions.len()
+            ),
+        );
     }
 
     /// The base colour factor of a material (glTF's default material is white).

@@ -240,6 +240,19 @@ fn is_lenient(pointer: &str, error: &json::validation::Error, value: Option<&str
         (["accessors", _, "bufferView"], Error::Missing) => true,
         // A texture whose image is only in an extension: riss never reads textures.
         (["textures", _, "source"], Error::Missing) => true,
+        // POSITION bounds are computed by the importer, with a warning.
+        (
+            [
+                "meshes",
+                _,
+                "primitives",
+                _,
+                "attributes",
+                "POSITION",
+                "min" | "max",
+            ],
+            Error::Missing,
+        ) => true,
         (["extensionsRequired", _], Error::Unsupported) => {
             value.is_some_and(|v| ACCEPTED_REQUIRED_EXTENSIONS.contains(&v))
         }
