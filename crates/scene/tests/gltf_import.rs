@@ -1135,3 +1135,28 @@ fn position_without_min_max_loads_with_a_warning_naming_the_accessor() {
     assert!(message.contains("min [0.0, -1.0, 0.0]"), "{message}");
     assert!(message.contains("max [4.0, 2.0, 0.5]"), "{message}");
 }
+
+#[test]
+fn line_primitives_are_skipped_with_warnings_naming_them() {
+    let mut doc = Doc::default();
+    let p = doc.positions(&triangle());
+    let json = doc.gltf(&format!(
+        r#""meshes":[{{"primitives":[
+            {{"attributes":{{"POSITION":{p}}},"mode":1}},
+            {{"attributes":{{"POSITION":{p}}},"mode":2}},
+            {{"attributes":{{"POSITION":{p}}},"mode":3}},
+            {{"attributes":{{"POSITION":{p}}},"mode":4}}]}}],
+           "nodes":[{{"mesh":0}}]"#
+    ));
+    let scene = load(&json);
+    assert_eq!(scene.meshes[0].indices, [0, 1, 2]);
+    assert_eq!(scene.meshes[0].positions.len(), 3);
+    let warnings: Vec<String> = scene.warnings.iter().map(|w| w.message.clone()).collect();
+    assert_eq!(warnings.len(), 3, "{warnings:?}");
+    for (k, what) in ["Lines", "LineLoop", "LineStrip"].iter().enumerate() {
+        assert!(
+            warnings[k].starts_with(&format!("/meshes/0/primitives/{k}: {what} ")),
+            "{warnings:?}"
+        );
+    }
+}
