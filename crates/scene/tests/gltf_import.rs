@@ -1026,12 +1026,14 @@ fn lenient_files_pass_the_khronos_validator() {
             .exists(),
         "the glTF validator is not installed: run `npm ci --prefix tools/gltf-validator`"
     );
-    let mut files: Vec<PathBuf> = std::fs::read_dir(lenient_file(""))
-        .unwrap()
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let mut files: Vec<PathBuf> = ["gltf-lenient", "gltf-quantized"]
+        .iter()
+        .flat_map(|dir| std::fs::read_dir(data.join(dir)).unwrap())
         .map(|e| e.unwrap().path())
         .collect();
     files.sort();
-    assert!(files.len() >= 4);
+    assert!(files.len() >= 5);
     let output = std::process::Command::new("node")
         .arg(&script)
         .args(&files)
@@ -1159,4 +1161,61 @@ fn line_primitives_are_skipped_with_warnings_naming_them() {
             "{warnings:?}"
         );
     }
+}
+
+#[test]
+fn quantized_positions_and_normals_are_decoded() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gltf-quantized/quantized.gltf");
+    let scene = import_gltf(&path).unwrap_or_else(|e| panic!("{e}"));
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    let [ushort, short] = &scene.meshes[..] else {
+        panic!("{:?}", scene.meshes)
+    };
+    // UNSIGNED_SHORT, not normalized: the integers themselves; the node dequantizes.
+    assert_eq!(ushort.name, "ushort");
+    assert_eq!(
+        ushort.positions,
+        [
+            Vec3::ZERO,
+            Vec3::new(200.0, 0.0, 0.0),
+            Vec3::new(0.0, 300.0, 0.0)
+        ]
+    );
+    let node = &scene.nodes[0];
+    assert_eq!(node.translation, DVec3::new(1.0, 0.0, 0.0));
+    assert_eq!(node.scale, DVec3::splat(f64::from(0.01_f32)));
+    // BYTE normalized normals: 127 is exactly 1.
+    assert_eq!(ushort.normals.as_deref(), Some(&[Vec3::Z; 3][..]));
+    // SHORT normalized: c / 32767.
+    assert_eq!(
+        short.positions,
+        [
+            Vec3::new(-1.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.0, 16384.0 / 32767.0, 0.0)
+        ]
+    );
+    assert_eq!(short.normals.as_deref(), Some(&[Vec3::Z; 3][..]));
+}
+
+#[test]
+fn normalized_signed_minimum_is_clamped_to_minus_one() {
+    let mut doc = Doc::default();
+    let p = doc.positions(&triangle());
+    // BYTE normalized normals with -128, which is below -127 and must read as -1.
+    let view = doc.view(&[0, 0, 0x80, 0, 0, 0x80, 0, 0, 0x80]);
+    let n = doc.accessor(format!(
+        r#"{{"bufferView":{view},"componentType":5120,"normalized":true,"count":3,"type":"VEC3"}}"#
+    ));
+    let json = doc.gltf(&format!(
+        r#""extensionsUsed":["KHR_mesh_quantization"],"extensionsRequired":["KHR_mesh_quantization"],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":{p},"NORMAL":{n}}}}}]}}],
+"nodes":[{{"mesh":0}}]"#
+    ));
+    let scene = load(&json);
+    assert_eq!(
+        scene.meshes[0].normals.as_deref(),
+        Some(&[Vec3::NEG_Z; 3][..])
+    );
 }

@@ -27,22 +27,29 @@ impl Importer<'_> {
         self.root.accessors.get(accessor).map_or(0, |a| a.count.0)
     }
 
-    /// Reads a FLOAT VEC3 accessor (POSITION, NORMAL); `used_at` is the pointer of the
-    /// attribute that names it, for messages.
+    /// Reads a VEC3 accessor (POSITION, NORMAL) as floats; `used_at` is the pointer of
+    /// the attribute that names it, for messages.
+    ///
+    /// Besides FLOAT, the integer types of KHR_mesh_quantization are read: normalized ones
+    /// are mapped to [0, 1] or [-1, 1] as glTF defines (3.11), others are converted as
+    /// they are, and the node transforms that dequantize them are kept as the file has
+    /// them.
     pub(super) fn read_vec3(
         &mut self,
         accessor: usize,
         used_at: &str,
     ) -> Result<Vec<[f32; 3]>, ImportError> {
-        let f32_at = |e: &[u8], k: usize| {
-            let mut word = [0u8; 4];
-            if let Some(bytes) = e.get(4 * k..4 * k + 4) {
-                word.copy_from_slice(bytes);
-            }
-            f32::from_le_bytes(word)
-        };
-        self.read_accessor(accessor, used_at, Want::Vec3, |_, e| {
-            [f32_at(e, 0), f32_at(e, 1), f32_at(e, 2)]
+        let normalized = self
+            .root
+            .accessors
+            .get(accessor)
+            .is_some_and(|a| a.normalized);
+        self.read_accessor(accessor, used_at, Want::Vec3, |component, e| {
+            let size = component.size();
+            [0, 1, 2].map(|k| {
+                e.get(size * k..size * (k + 1))
+                    .map_or(0.0, |bytes| decode_component(component, normalized, bytes))
+            })
         })
     }
 
@@ -78,7 +85,17 @@ impl Importer<'_> {
         };
         let component = component.0;
         let type_ok = match want {
-            Want::Vec3 => ty == Type::Vec3 && component == ComponentType::F32,
+            Want::Vec3 => {
+                ty == Type::Vec3
+                    && matches!(
+                        component,
+                        ComponentType::F32
+                            | ComponentType::I8
+                            | ComponentType::U8
+                            | ComponentType::I16
+                            | ComponentType::U16
+                    )
+            }
             Want::Index => {
                 ty == Type::Scalar
                     && matches!(
@@ -89,7 +106,7 @@ impl Importer<'_> {
         };
         if !type_ok {
             let expected = match want {
-                Want::Vec3 => "FLOAT VEC3",
+                Want::Vec3 => "FLOAT, BYTE, UNSIGNED_BYTE, SHORT or UNSIGNED_SHORT VEC3",
                 Want::Index => "UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT SCALAR",
             };
             return Err(self.ctx.error(
@@ -308,5 +325,25 @@ fn decode_index(component: ComponentType, e: &[u8]) -> u32 {
         (ComponentType::U16, [a, b, ..]) => u32::from(u16::from_le_bytes([*a, *b])),
         (_, [a, b, c, d, ..]) => u32::from_le_bytes([*a, *b, *c, *d]),
         _ => 0,
+    }
+}
+
+/// One little-endian component as f32: normalized integers as glTF 3.11 defines them
+/// (signed ones clamped at -1, since e.g. -128 / 127 is below it), others by value.
+fn decode_component(component: ComponentType, normalized: bool, e: &[u8]) -> f32 {
+    let scale = |value: f32, max: f32| {
+        if normalized {
+            (value / max).max(-1.0)
+        } else {
+            value
+        }
+    };
+    match (component, e) {
+        (ComponentType::I8, [a, ..]) => scale(f32::from(*a as i8), 127.0),
+        (ComponentType::U8, [a, ..]) => scale(f32::from(*a), 255.0),
+        (ComponentType::I16, [a, b, ..]) => scale(f32::from(i16::from_le_bytes([*a, *b])), 32767.0),
+        (ComponentType::U16, [a, b, ..]) => scale(f32::from(u16::from_le_bytes([*a, *b])), 65535.0),
+        (ComponentType::F32, [a, b, c, d, ..]) => f32::from_le_bytes([*a, *b, *c, *d]),
+        _ => 0.0,
     }
 }

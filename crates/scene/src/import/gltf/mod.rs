@@ -226,9 +226,14 @@ fn lenient_parse(text: &[u8]) -> Option<json::Root> {
 }
 
 /// Extensions riss may be required to support although the `gltf` crate does not know
-/// them: textures are never read (only material colours), so image formats that live in extensions do not matter.
-const ACCEPTED_REQUIRED_EXTENSIONS: &[&str] =
-    &["KHR_texture_basisu", "EXT_texture_webp", "MSFT_texture_dds"];
+/// them: quantized attributes are decoded by the accessor reader, and textures are never
+/// read (only material colours), so image formats that live in extensions do not matter.
+const ACCEPTED_REQUIRED_EXTENSIONS: &[&str] = &[
+    "KHR_mesh_quantization",
+    "KHR_texture_basisu",
+    "EXT_texture_webp",
+    "MSFT_texture_dds",
+];
 
 /// Whether a `gltf` crate validation problem is one that glTF 2.0 allows and riss handles
 /// (see `docs/decisions/0009-gltf-leniency.md`).
