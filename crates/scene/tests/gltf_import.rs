@@ -1219,3 +1219,46 @@ fn normalized_signed_minimum_is_clamped_to_minus_one() {
         Some(&[Vec3::NEG_Z; 3][..])
     );
 }
+
+// ---------------------------------------------------------------------------------------
+// Compression extensions riss does not decode: refused by name, never read as zeros
+// ---------------------------------------------------------------------------------------
+
+#[test]
+fn required_compression_extensions_are_refused_by_name() {
+    for extension in ["KHR_draco_mesh_compression", "EXT_meshopt_compression"] {
+        let json = format!(
+            r#"{{"asset":{{"version":"2.0"}},"extensionsUsed":["{extension}"],
+            "extensionsRequired":["{extension}"]}}"#
+        );
+        let message = load_err("c.gltf", json.as_bytes(), "/extensionsRequired/0");
+        assert!(message.contains(extension), "{message}");
+    }
+}
+
+#[test]
+fn optional_draco_without_fallback_data_is_an_error_not_zeros() {
+    let json = r#"{"asset":{"version":"2.0"},"extensionsUsed":["KHR_draco_mesh_compression"],
+        "accessors":[{"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],
+        "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
+        "nodes":[{"mesh":0}]}"#;
+    let message = load_err(
+        "d.gltf",
+        json.as_bytes(),
+        "/meshes/0/primitives/0/attributes/POSITION",
+    );
+    assert!(message.contains("KHR_draco_mesh_compression"), "{message}");
+}
+
+#[test]
+fn meshopt_fallback_buffer_is_an_error_naming_the_extension() {
+    let json = r#"{"asset":{"version":"2.0"},"extensionsUsed":["EXT_meshopt_compression"],
+        "buffers":[{"byteLength":36}],
+        "bufferViews":[{"buffer":0,"byteLength":36}],
+        "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3",
+            "min":[0,0,0],"max":[1,1,0]}],
+        "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
+        "nodes":[{"mesh":0}]}"#;
+    let message = load_err("m.gltf", json.as_bytes(), "/buffers/0");
+    assert!(message.contains("EXT_meshopt_compression"), "{message}");
+}

@@ -7,7 +7,7 @@ use std::borrow::Cow;
 use gltf::json::accessor::{ComponentType, Type};
 use gltf::json::validation::Checked;
 
-use super::importer::Importer;
+use super::importer::{DRACO, Importer};
 use super::{MAX_ELEMENTS, MAX_ZERO_FILLED_ELEMENTS};
 use crate::import::ImportError;
 
@@ -131,6 +131,17 @@ impl Importer<'_> {
                 format!(
                     "count {count} exceeds the limit of {MAX_ZERO_FILLED_ELEMENTS} elements for \
                      an accessor without a bufferView (all zeros but for its sparse values)"
+                ),
+            ));
+        }
+        // A Draco-compressed primitive's accessors have no bufferView either; reading them
+        // as zeros would be silently wrong geometry.
+        if dense_view.is_none() && accessor.sparse.is_none() && self.uses_extension(DRACO) {
+            return Err(self.ctx.error(
+                used_at,
+                format!(
+                    "accessor {a} has no bufferView and the file uses {DRACO}: its data is \
+                     probably Draco-compressed, and riss does not decode {DRACO}"
                 ),
             ));
         }

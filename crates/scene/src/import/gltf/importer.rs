@@ -43,7 +43,18 @@ enum NormalsState {
     Bad(String),
 }
 
+/// EXT_meshopt_compression, which riss does not decode (decision 0009).
+pub(super) const MESHOPT: &str = "EXT_meshopt_compression";
+
+/// KHR_draco_mesh_compression, which riss does not decode (decision 0009).
+pub(super) const DRACO: &str = "KHR_draco_mesh_compression";
+
 impl Importer<'_> {
+    /// Whether the file lists `name` in `extensionsUsed`.
+    pub(super) fn uses_extension(&self, name: &str) -> bool {
+        self.root.extensions_used.iter().any(|e| e == name)
+    }
+
     /// Imports the default scene's hierarchy and the meshes it uses.
     pub(super) fn run(mut self) -> Result<ImportedScene, ImportError> {
         let parents = self.check_hierarchy()?;

@@ -7,7 +7,7 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use super::MAX_BUFFER_BYTES;
-use super::importer::Importer;
+use super::importer::{Importer, MESHOPT};
 use crate::import::{ImportError, sandbox};
 
 impl<'a> Importer<'a> {
@@ -42,11 +42,18 @@ impl<'a> Importer<'a> {
                     format!("the GLB BIN chunk at byte {offset}"),
                 ),
                 _ => {
-                    return Err(self.ctx.error(
-                        pointer,
-                        "buffer has no uri and is not the GLB BIN chunk (only buffer 0 of a \
-                         .glb with a BIN chunk may omit its uri)",
-                    ));
+                    let mut message = "buffer has no uri and is not the GLB BIN chunk (only \
+                                       buffer 0 of a .glb with a BIN chunk may omit its uri)"
+                        .to_owned();
+                    // Such a buffer is usually the placeholder for data that an extension
+                    // decompresses; name it rather than leave the reader guessing.
+                    if self.uses_extension(MESHOPT) {
+                        message.push_str(&format!(
+                            "; it is probably an {MESHOPT} fallback buffer, and riss does not \
+                             decode {MESHOPT}"
+                        ));
+                    }
+                    return Err(self.ctx.error(pointer, message));
                 }
             },
             Some(uri)
