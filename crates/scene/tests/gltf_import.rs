@@ -999,3 +999,266 @@ fn damaged_files_never_panic() {
     }
     assert!(imports > 1000);
 }
+
+// ---------------------------------------------------------------------------------------
+// Valid glTF 2.0 that the `gltf` crate alone refuses (tests/data/gltf-lenient)
+// ---------------------------------------------------------------------------------------
+
+fn lenient_file(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/gltf-lenient")
+        .join(name)
+}
+
+fn lenient(name: &str) -> ImportedScene {
+    import_gltf(&lenient_file(name)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn lenient_files_pass_the_khronos_validator() {
+    let script =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tools/gltf-validator/validate.mjs");
+    assert!(
+        script
+            .parent()
+            .unwrap()
+            .join("node_modules/gltf-validator")
+            .exists(),
+        "the glTF validator is not installed: run `npm ci --prefix tools/gltf-validator`"
+    );
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let mut files: Vec<PathBuf> = ["gltf-lenient", "gltf-quantized"]
+        .iter()
+        .flat_map(|dir| std::fs::read_dir(data.join(dir)).unwrap())
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    assert!(files.len() >= 5);
+    let output = std::process::Command::new("node")
+        .arg(&script)
+        .args(&files)
+        .output()
+        .expect("node runs");
+    let report = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "validator errors:\n{report}");
+    assert_eq!(
+        report.matches("\"errors\":0").count(),
+        files.len(),
+        "{report}"
+    );
+}
+
+#[test]
+fn accessor_without_buffer_view_is_zeros_with_sparse_values() {
+    let scene = lenient("sparse_without_buffer_view.gltf");
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    let mesh = &scene.meshes[0];
+    assert_eq!(
+        mesh.positions,
+        [
+            Vec3::ZERO,
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(0.0, 3.0, 0.0)
+        ]
+    );
+    assert_eq!(mesh.indices, [0, 1, 2]);
+    assert_eq!(face_normal(mesh, 0), Vec3::new(0.0, 0.0, 6.0));
+}
+
+#[test]
+fn texture_with_extension_only_image_keeps_the_material_colour() {
+    let scene = lenient("webp_only_texture.gltf");
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    let mesh = &scene.meshes[0];
+    assert_eq!(mesh.color, [0.25, 0.5, 0.75, 1.0]);
+    assert_eq!(mesh.positions[2], Vec3::new(0.0, 3.0, 0.0));
+}
+
+#[test]
+fn without_scenes_every_root_node_is_imported_and_pointer_animations_ignored() {
+    let scene = lenient("no_scenes_animation_pointer.gltf");
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    let names: Vec<&str> = scene.nodes.iter().map(|n| n.name.as_str()).collect();
+    assert_eq!(names, ["a", "child", "b"]);
+    let parents: Vec<Option<usize>> = scene.nodes.iter().map(|n| n.parent).collect();
+    assert_eq!(parents, [None, Some(0), None]);
+    assert_eq!(scene.nodes[1].translation, DVec3::new(0.0, 0.0, 1.0));
+    assert_eq!(scene.nodes[2].translation, DVec3::new(5.0, 0.0, 0.0));
+    // One mesh, instanced by both root nodes.
+    assert_eq!(scene.meshes.len(), 1);
+    assert_eq!(scene.nodes[0].mesh, Some(0));
+    assert_eq!(scene.nodes[2].mesh, Some(0));
+    assert_eq!(scene.meshes[0].positions[1], Vec3::new(2.0, 0.0, 0.0));
+}
+
+#[test]
+fn default_scene_without_nodes_is_empty() {
+    let scene = lenient("scene_without_nodes.gltf");
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    assert!(scene.nodes.is_empty());
+    assert!(scene.meshes.is_empty());
+}
+
+#[test]
+fn unknown_required_extension_is_still_refused_by_name() {
+    let json = r#"{"asset":{"version":"2.0"},"extensionsUsed":["EXT_unknown_thing"],
+        "extensionsRequired":["EXT_unknown_thing"]}"#;
+    let message = load_err("req.gltf", json.as_bytes(), "/extensionsRequired/0");
+    assert!(message.contains("EXT_unknown_thing"), "{message}");
+}
+
+#[test]
+fn broken_animation_json_still_reports_the_line() {
+    // The lenient second parse drops animations, but a syntax error anywhere is reported
+    // where it is in the file.
+    let json = "{\"asset\":{\"version\":\"2.0\"},\n\"animations\":[{\"channels\":[}]}";
+    load_err("anim.gltf", json.as_bytes(), "line 2 column");
+}
+
+#[test]
+fn position_without_min_max_loads_with_a_warning_naming_the_accessor() {
+    let mut doc = Doc::default();
+    let view = doc.vec3_view(&[[0.0, -1.0, 0.0], [4.0, 0.0, 0.5], [0.0, 2.0, 0.0]]);
+    let p = doc.accessor(format!(
+        r#"{{"bufferView":{view},"componentType":5126,"count":3,"type":"VEC3"}}"#
+    ));
+    let json = doc.gltf(&format!(
+        r#""meshes":[{{"primitives":[{{"attributes":{{"POSITION":{p}}}}}]}}],
+"nodes":[{{"mesh":0}}],"scenes":[{{"nodes":[0]}}]"#
+    ));
+    let scene = load(&json);
+    assert_eq!(scene.meshes[0].positions[1], Vec3::new(4.0, 0.0, 0.5));
+    assert_eq!(scene.warnings.len(), 1, "{:?}", scene.warnings);
+    let message = &scene.warnings[0].message;
+    assert!(
+        message.starts_with(&format!("/accessors/{p}: ")),
+        "{message}"
+    );
+    assert!(message.contains("min [0.0, -1.0, 0.0]"), "{message}");
+    assert!(message.contains("max [4.0, 2.0, 0.5]"), "{message}");
+}
+
+#[test]
+fn line_primitives_are_skipped_with_warnings_naming_them() {
+    let mut doc = Doc::default();
+    let p = doc.positions(&triangle());
+    let json = doc.gltf(&format!(
+        r#""meshes":[{{"primitives":[
+            {{"attributes":{{"POSITION":{p}}},"mode":1}},
+            {{"attributes":{{"POSITION":{p}}},"mode":2}},
+            {{"attributes":{{"POSITION":{p}}},"mode":3}},
+            {{"attributes":{{"POSITION":{p}}},"mode":4}}]}}],
+           "nodes":[{{"mesh":0}}]"#
+    ));
+    let scene = load(&json);
+    assert_eq!(scene.meshes[0].indices, [0, 1, 2]);
+    assert_eq!(scene.meshes[0].positions.len(), 3);
+    let warnings: Vec<String> = scene.warnings.iter().map(|w| w.message.clone()).collect();
+    assert_eq!(warnings.len(), 3, "{warnings:?}");
+    for (k, what) in ["Lines", "LineLoop", "LineStrip"].iter().enumerate() {
+        assert!(
+            warnings[k].starts_with(&format!("/meshes/0/primitives/{k}: {what} ")),
+            "{warnings:?}"
+        );
+    }
+}
+
+#[test]
+fn quantized_positions_and_normals_are_decoded() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gltf-quantized/quantized.gltf");
+    let scene = import_gltf(&path).unwrap_or_else(|e| panic!("{e}"));
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    let [ushort, short] = &scene.meshes[..] else {
+        panic!("{:?}", scene.meshes)
+    };
+    // UNSIGNED_SHORT, not normalized: the integers themselves; the node dequantizes.
+    assert_eq!(ushort.name, "ushort");
+    assert_eq!(
+        ushort.positions,
+        [
+            Vec3::ZERO,
+            Vec3::new(200.0, 0.0, 0.0),
+            Vec3::new(0.0, 300.0, 0.0)
+        ]
+    );
+    let node = &scene.nodes[0];
+    assert_eq!(node.translation, DVec3::new(1.0, 0.0, 0.0));
+    assert_eq!(node.scale, DVec3::splat(f64::from(0.01_f32)));
+    // BYTE normalized normals: 127 is exactly 1.
+    assert_eq!(ushort.normals.as_deref(), Some(&[Vec3::Z; 3][..]));
+    // SHORT normalized: c / 32767.
+    assert_eq!(
+        short.positions,
+        [
+            Vec3::new(-1.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.0, 16384.0 / 32767.0, 0.0)
+        ]
+    );
+    assert_eq!(short.normals.as_deref(), Some(&[Vec3::Z; 3][..]));
+}
+
+#[test]
+fn normalized_signed_minimum_is_clamped_to_minus_one() {
+    let mut doc = Doc::default();
+    let p = doc.positions(&triangle());
+    // BYTE normalized normals with -128, which is below -127 and must read as -1.
+    let view = doc.view(&[0, 0, 0x80, 0, 0, 0x80, 0, 0, 0x80]);
+    let n = doc.accessor(format!(
+        r#"{{"bufferView":{view},"componentType":5120,"normalized":true,"count":3,"type":"VEC3"}}"#
+    ));
+    let json = doc.gltf(&format!(
+        r#""extensionsUsed":["KHR_mesh_quantization"],"extensionsRequired":["KHR_mesh_quantization"],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":{p},"NORMAL":{n}}}}}]}}],
+"nodes":[{{"mesh":0}}]"#
+    ));
+    let scene = load(&json);
+    assert_eq!(
+        scene.meshes[0].normals.as_deref(),
+        Some(&[Vec3::NEG_Z; 3][..])
+    );
+}
+
+// ---------------------------------------------------------------------------------------
+// Compression extensions riss does not decode: refused by name, never read as zeros
+// ---------------------------------------------------------------------------------------
+
+#[test]
+fn required_compression_extensions_are_refused_by_name() {
+    for extension in ["KHR_draco_mesh_compression", "EXT_meshopt_compression"] {
+        let json = format!(
+            r#"{{"asset":{{"version":"2.0"}},"extensionsUsed":["{extension}"],
+            "extensionsRequired":["{extension}"]}}"#
+        );
+        let message = load_err("c.gltf", json.as_bytes(), "/extensionsRequired/0");
+        assert!(message.contains(extension), "{message}");
+    }
+}
+
+#[test]
+fn optional_draco_without_fallback_data_is_an_error_not_zeros() {
+    let json = r#"{"asset":{"version":"2.0"},"extensionsUsed":["KHR_draco_mesh_compression"],
+        "accessors":[{"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],
+        "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
+        "nodes":[{"mesh":0}]}"#;
+    let message = load_err(
+        "d.gltf",
+        json.as_bytes(),
+        "/meshes/0/primitives/0/attributes/POSITION",
+    );
+    assert!(message.contains("KHR_draco_mesh_compression"), "{message}");
+}
+
+#[test]
+fn meshopt_fallback_buffer_is_an_error_naming_the_extension() {
+    let json = r#"{"asset":{"version":"2.0"},"extensionsUsed":["EXT_meshopt_compression"],
+        "buffers":[{"byteLength":36}],
+        "bufferViews":[{"buffer":0,"byteLength":36}],
+        "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3",
+            "min":[0,0,0],"max":[1,1,0]}],
+        "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
+        "nodes":[{"mesh":0}]}"#;
+    let message = load_err("m.gltf", json.as_bytes(), "/buffers/0");
+    assert!(message.contains("EXT_meshopt_compression"), "{message}");
+}

@@ -43,7 +43,18 @@ enum NormalsState {
     Bad(String),
 }
 
+/// EXT_meshopt_compression, which riss does not decode (decision 0009).
+pub(super) const MESHOPT: &str = "EXT_meshopt_compression";
+
+/// KHR_draco_mesh_compression, which riss does not decode (decision 0009).
+pub(super) const DRACO: &str = "KHR_draco_mesh_compression";
+
 impl Importer<'_> {
+    /// Whether the file lists `name` in `extensionsUsed`.
+    pub(super) fn uses_extension(&self, name: &str) -> bool {
+        self.root.extensions_used.iter().any(|e| e == name)
+    }
+
     /// Imports the default scene's hierarchy and the meshes it uses.
     pub(super) fn run(mut self) -> Result<ImportedScene, ImportError> {
         let parents = self.check_hierarchy()?;
@@ -315,6 +326,7 @@ impl Importer<'_> {
                 ));
             }
             let prim_positions = self.read_vec3(position_accessor, &pos_ptr)?;
+            self.warn_missing_bounds(position_accessor, &prim_positions);
             if let Some((k, v)) = prim_positions
                 .iter()
                 .enumerate()
@@ -474,6 +486,33 @@ impl Importer<'_> {
             normals: Some(normals),
             color: color.unwrap_or([1.0; 4]),
         })
+    }
+
+    /// Warns when a POSITION accessor lacks the `min`/`max` glTF requires of it; riss
+    /// computes the bounds itself (they are named in the warning), so nothing else changes.
+    fn warn_missing_bounds(&mut self, accessor: usize, positions: &[[f32; 3]]) {
+        let Some(a) = self.root.accessors.get(accessor) else {
+            return;
+        };
+        if a.min.is_some() && a.max.is_some() {
+            return;
+        }
+        let mut min = [f32::INFINITY; 3];
+        let mut max = [f32::NEG_INFINITY; 3];
+        for v in positions {
+            for k in 0..3 {
+                min[k] = min[k].min(v[k]);
+                max[k] = max[k].max(v[k]);
+            }
+        }
+        self.ctx.warn(
+            &format!("/accessors/{accessor}"),
+            format!(
+                "POSITION accessor has no min/max; computed from its {} vertices: min {min:?}, \
+                 max {max:?}",
+                positions.len()
+            ),
+        );
     }
 
     /// The base colour factor of a material (glTF's default material is white).
