@@ -1,8 +1,9 @@
-//! Importers: OBJ (through tobj, guarded) and glTF 2.0 (.gltf, .glb).
+//! Importers: OBJ (through tobj, guarded), glTF 2.0 (.gltf, .glb) and PLY.
 //!
-//! Both produce an [`ImportedScene`], a plain description of nodes and meshes that the
+//! Each produces an [`ImportedScene`], a plain description of nodes and meshes that the
 //! scene graph is built from. Nothing here panics on bad input: every failure is an
-//! [`ImportError`] that names the file and the line (OBJ) or the JSON pointer (glTF).
+//! [`ImportError`] that names the file and the line (OBJ), the JSON pointer (glTF), or
+//! the header line or element entry (PLY).
 
 use std::path::{Path, PathBuf};
 
@@ -10,6 +11,7 @@ use glam::{DQuat, DVec3, Vec3};
 
 pub mod gltf;
 pub mod obj;
+pub mod ply;
 mod sandbox;
 mod triangulate;
 
@@ -113,15 +115,25 @@ pub enum ImportError {
         /// What is wrong.
         message: String,
     },
+    /// A PLY file has an error in its header or in an element entry.
+    #[error("{}: {location}: {message}", path.display())]
+    Ply {
+        /// The file.
+        path: PathBuf,
+        /// The header line, or the element entry with its line or byte offset.
+        location: ply::PlyLocation,
+        /// What is wrong.
+        message: String,
+    },
     /// The file extension is not one riss reads.
-    #[error("{}: unsupported file type (expected .obj, .gltf or .glb)", path.display())]
+    #[error("{}: unsupported file type (expected .obj, .gltf, .glb or .ply)", path.display())]
     UnsupportedFormat {
         /// The file.
         path: PathBuf,
     },
 }
 
-/// The importer a file needs, told by its extension (`.obj`, `.gltf`, `.glb`,
+/// The importer a file needs, told by its extension (`.obj`, `.gltf`, `.glb`, `.ply`,
 /// case-insensitive).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
@@ -129,6 +141,8 @@ pub enum Format {
     Obj,
     /// glTF 2.0, JSON or binary.
     Gltf,
+    /// PLY (Stanford polygon file), ASCII or binary.
+    Ply,
 }
 
 impl Format {
@@ -141,6 +155,7 @@ impl Format {
         match extension.as_deref() {
             Some("obj") => Ok(Format::Obj),
             Some("gltf") | Some("glb") => Ok(Format::Gltf),
+            Some("ply") => Ok(Format::Ply),
             _ => Err(ImportError::UnsupportedFormat {
                 path: path.to_path_buf(),
             }),
@@ -157,11 +172,12 @@ pub(crate) fn folder_of(path: &Path) -> &Path {
 }
 
 /// Imports a scene file, choosing the importer by extension (`.obj`, `.gltf`, `.glb`,
-/// case-insensitive).
+/// `.ply`, case-insensitive).
 pub fn import_file(path: &Path) -> Result<ImportedScene, ImportError> {
     match Format::of(path)? {
         Format::Obj => obj::import_obj(path),
         Format::Gltf => gltf::import_gltf(path),
+        Format::Ply => ply::import_ply(path),
     }
 }
 
@@ -177,5 +193,6 @@ pub fn import_bytes(
     match format {
         Format::Obj => obj::import_obj_bytes(path, bytes, Some(folder)),
         Format::Gltf => gltf::import_gltf_bytes(path, bytes, Some(folder)),
+        Format::Ply => ply::import_ply_bytes(path, bytes),
     }
 }
