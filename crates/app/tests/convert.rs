@@ -71,6 +71,50 @@ fn converts_through_every_format_and_keeps_the_triangles() {
 }
 
 #[test]
+fn converts_to_ply_in_world_or_local_coordinates_and_back() {
+    let dir = std::env::temp_dir().join(format!("riss-convert-ply-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = |name: &str| dir.join(name).to_str().unwrap().to_owned();
+    run(&["convert", "default", &path("source.glb")]).0.unwrap();
+    let (result, out, _) = run(&["convert", "default", &path("world.ply")]);
+    result.unwrap();
+    assert!(out.contains("260 triangles"), "{out}");
+    run(&["convert", "-", &path("local.ply"), "--local"])
+        .0
+        .unwrap();
+    run(&["convert", &path("world.ply"), &path("back.glb")])
+        .0
+        .unwrap();
+    assert!(
+        std::fs::read(path("world.ply"))
+            .unwrap()
+            .starts_with(b"ply\nformat binary_little_endian 1.0\n")
+    );
+    let source = load(&dir.join("source.glb"));
+    let world = load(&dir.join("world.ply"));
+    let local = load(&dir.join("local.ply"));
+    // One mesh with every drawn triangle (hidden ones too), placed in world space.
+    assert_eq!(world.stats().meshes, 1);
+    assert_eq!(
+        world.stats().stored_triangles,
+        source.stats().instanced_triangles
+    );
+    assert_eq!(load(&dir.join("back.glb")).stats(), world.stats());
+    let (a, b) = (source.visible_world_aabb(), world.visible_world_aabb());
+    assert!(
+        b.min.cmple(a.min + 1e-5).all() && b.max.cmpge(a.max - 1e-5).all(),
+        "{a:?} {b:?}"
+    );
+    // Local coordinates leave out every node's placement.
+    assert_eq!(
+        local.stats().stored_triangles,
+        world.stats().stored_triangles
+    );
+    assert_ne!(local.visible_world_aabb(), b);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn bad_outputs_are_clear_errors_and_write_nothing() {
     let dir = std::env::temp_dir().join(format!("riss-convert-bad-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -254,13 +254,15 @@ where
 /// Arguments of `riss convert`.
 #[derive(Debug, Args)]
 pub struct ConvertArgs {
-    /// The scene to read (`.obj`, `.gltf`, `.glb`; `-` or `default` for the default scene).
+    /// The scene to read (`.obj`, `.gltf`, `.glb`, `.ply`; `-` or `default` for the default
+    /// scene).
     pub input: String,
     /// The file to write; its extension picks the format (`.glb`, `.gltf`, `.obj` with an
-    /// `.mtl` beside it). Written crash-safely: a failure leaves any old file as it was.
+    /// `.mtl` beside it, `.ply` binary). Written crash-safely: a failure leaves any old file
+    /// as it was.
     pub output: PathBuf,
-    /// For OBJ output: write every node's vertices in its local frame instead of world
-    /// coordinates.
+    /// For OBJ and PLY output: write every node's vertices in its local frame instead of
+    /// world coordinates.
     #[arg(long)]
     pub local: bool,
 }

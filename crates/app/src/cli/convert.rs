@@ -1,7 +1,8 @@
-//! `riss convert IN OUT`: converts between OBJ, .gltf and .glb by the extensions.
+//! `riss convert IN OUT`: converts between OBJ, .gltf, .glb and PLY by the extensions.
 
 use std::io::Write;
 
+use riss_scene::persist::ply::{PlyEncoding, export_ply};
 use riss_scene::persist::{ObjSpace, PersistError, obj::export_obj, save_scene};
 
 use super::args::ConvertArgs;
@@ -20,19 +21,18 @@ pub fn convert(args: &ConvertArgs, out: &mut dyn Write, err: &mut dyn Write) -> 
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
+    let space = if args.local {
+        ObjSpace::Local
+    } else {
+        ObjSpace::World
+    };
     match extension.as_deref() {
-        Some("obj") => {
-            let space = if args.local {
-                ObjSpace::Local
-            } else {
-                ObjSpace::World
-            };
-            export_obj(scene, &args.output, space)?;
-        }
+        Some("obj") => export_obj(scene, &args.output, space)?,
+        Some("ply") => export_ply(scene, &args.output, space, PlyEncoding::BinaryLittleEndian)?,
         Some("glb") | Some("gltf") => {
             if args.local {
                 return Err(Error::ConvertOption(
-                    "--local applies only to OBJ output".into(),
+                    "--local applies only to OBJ and PLY output".into(),
                 ));
             }
             save_scene(scene, &args.output, None)?;

@@ -195,9 +195,10 @@ impl RissApp {
 
     fn open_dialog(&mut self) {
         let mut dialog = rfd::FileDialog::new()
-            .add_filter("Meshes and scenes", &["obj", "glb", "gltf"])
+            .add_filter("Meshes and scenes", &["obj", "glb", "gltf", "ply"])
             .add_filter("Wavefront OBJ", &["obj"])
-            .add_filter("glTF", &["glb", "gltf"]);
+            .add_filter("glTF", &["glb", "gltf"])
+            .add_filter("PLY", &["ply"]);
         if let Some(dir) = self.session.file().and_then(Path::parent) {
             dialog = dialog.set_directory(dir);
         }
