@@ -12,7 +12,10 @@
 //! - accessors are read here, with every range checked before it is used and every count
 //!   checked against [`MAX_ELEMENTS`] before anything is allocated;
 //! - the node hierarchy is checked (one parent per node, no cycles) and walked with an
-//!   explicit stack, so a 100 000-deep chain of nodes cannot overflow the call stack.
+//!   explicit stack, so a 100 000-deep chain of nodes cannot overflow the call stack;
+//! - valid glTF 2.0 that the crate is stricter about (accessors without a bufferView,
+//!   extension-only texture images, scenes without nodes, KHR_animation_pointer channels)
+//!   and KHR_mesh_quantization are accepted (`docs/decisions/0009-gltf-leniency.md`).
 //!
 //! Conventions (see `docs/conventions.md`): glTF is right-handed and Y up like riss, so
 //! nothing is converted. Triangle indices follow the file: primitive 0's triangles first,
