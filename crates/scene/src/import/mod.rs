@@ -1,8 +1,10 @@
-//! Importers: OBJ (through tobj, guarded) and glTF 2.0 (.gltf, .glb).
+//! Importers: OBJ (through tobj, guarded), glTF 2.0 (.gltf, .glb) and STL (binary and
+//! ASCII, our own reader).
 //!
-//! Both produce an [`ImportedScene`], a plain description of nodes and meshes that the
+//! Each produces an [`ImportedScene`], a plain description of nodes and meshes that the
 //! scene graph is built from. Nothing here panics on bad input: every failure is an
-//! [`ImportError`] that names the file and the line (OBJ) or the JSON pointer (glTF).
+//! [`ImportError`] that names the file and the line (OBJ, ASCII STL), the JSON pointer
+//! (glTF) or the byte offset (binary STL).
 
 use std::path::{Path, PathBuf};
 
@@ -11,6 +13,7 @@ use glam::{DQuat, DVec3, Vec3};
 pub mod gltf;
 pub mod obj;
 mod sandbox;
+pub mod stl;
 mod triangulate;
 
 /// A scene as read from a file, before it becomes a [`crate`] scene graph.
@@ -113,26 +116,41 @@ pub enum ImportError {
         /// What is wrong.
         message: String,
     },
-    /// The file extension is not one riss reads.
-    #[error("{}: unsupported file type (expected .obj, .gltf or .glb)", path.display())]
+    /// A binary file (binary STL) has an error at a byte offset; the message names the
+    /// triangle where there is one.
+    #[error("{}: byte {offset}: {message}", path.display())]
+    Binary {
+        /// The file.
+        path: PathBuf,
+        /// Byte offset from the start of the file.
+        offset: u64,
+        /// What is wrong.
+        message: String,
+    },
+    /// Neither the extension nor the content names a format riss reads.
+    #[error("{}: unsupported file type (expected .obj, .gltf, .glb or .stl)", path.display())]
     UnsupportedFormat {
         /// The file.
         path: PathBuf,
     },
 }
 
-/// The importer a file needs, told by its extension (`.obj`, `.gltf`, `.glb`,
-/// case-insensitive).
+/// The importer a file needs, told by its extension (`.obj`, `.gltf`, `.glb`, `.stl`,
+/// case-insensitive) or, for other files, by its content ([`Format::sniff`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
     /// Wavefront OBJ.
     Obj,
     /// glTF 2.0, JSON or binary.
     Gltf,
+    /// STL, binary or ASCII.
+    Stl,
 }
 
 impl Format {
-    /// The format of `path`, or [`ImportError::UnsupportedFormat`].
+    /// The format the extension of `path` names, or [`ImportError::UnsupportedFormat`].
+    /// For deciding before the file is read; a file that fails here may still be
+    /// recognised by its content with [`Format::sniff`].
     pub fn of(path: &Path) -> Result<Self, ImportError> {
         let extension = path
             .extension()
@@ -141,9 +159,23 @@ impl Format {
         match extension.as_deref() {
             Some("obj") => Ok(Format::Obj),
             Some("gltf") | Some("glb") => Ok(Format::Gltf),
+            Some("stl") => Ok(Format::Stl),
             _ => Err(ImportError::UnsupportedFormat {
                 path: path.to_path_buf(),
             }),
+        }
+    }
+
+    /// The format of a file already read: its extension's ([`Format::of`]) when it names
+    /// one, else what the content looks like. Only STL is recognised by content (it is
+    /// the format most often passed around without an extension, and both its encodings
+    /// can be told reliably: see [`stl::looks_like_stl`]); anything else is
+    /// [`ImportError::UnsupportedFormat`].
+    pub fn sniff(path: &Path, bytes: &[u8]) -> Result<Self, ImportError> {
+        match Self::of(path) {
+            Ok(format) => Ok(format),
+            Err(_) if stl::looks_like_stl(bytes) => Ok(Format::Stl),
+            Err(error) => Err(error),
         }
     }
 }
@@ -157,17 +189,27 @@ pub(crate) fn folder_of(path: &Path) -> &Path {
 }
 
 /// Imports a scene file, choosing the importer by extension (`.obj`, `.gltf`, `.glb`,
-/// case-insensitive).
+/// `.stl`, case-insensitive) or, for other files, by content ([`Format::sniff`]).
 pub fn import_file(path: &Path) -> Result<ImportedScene, ImportError> {
-    match Format::of(path)? {
-        Format::Obj => obj::import_obj(path),
-        Format::Gltf => gltf::import_gltf(path),
+    match Format::of(path) {
+        Ok(Format::Obj) => obj::import_obj(path),
+        Ok(Format::Gltf) => gltf::import_gltf(path),
+        Ok(Format::Stl) => stl::import_stl(path),
+        Err(_) => {
+            let bytes = std::fs::read(path).map_err(|source| ImportError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
+            let format = Format::sniff(path, &bytes)?;
+            import_bytes(path, format, &bytes)
+        }
     }
 }
 
 /// Imports the content of the file at `path`, already read into memory (a loader that
 /// reports read progress): exactly what [`import_file`] gives for that file, material
-/// libraries and external buffers read from its folder.
+/// libraries and external buffers read from its folder. `format` comes from
+/// [`Format::of`] or, for a file without a known extension, [`Format::sniff`].
 pub fn import_bytes(
     path: &Path,
     format: Format,
@@ -177,5 +219,6 @@ pub fn import_bytes(
     match format {
         Format::Obj => obj::import_obj_bytes(path, bytes, Some(folder)),
         Format::Gltf => gltf::import_gltf_bytes(path, bytes, Some(folder)),
+        Format::Stl => stl::import_stl_bytes(path, bytes),
     }
 }
