@@ -1,15 +1,18 @@
 //! Saving: glTF round trips (bit-exact transforms, stable bytes), the Khronos validator,
-//! OBJ export, crash-safe writes (a child killed mid-save), changed-on-disk detection and
+//! OBJ and STL export, crash-safe writes (a child killed mid-save), changed-on-disk detection and
 //! autosave.
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use glam::{DQuat, DVec3, Vec3};
-use riss_scene::import::{gltf::import_gltf_bytes, import_file, obj::import_obj};
+use riss_scene::import::{gltf::import_gltf_bytes, import_file, obj::import_obj, stl::import_stl};
 use riss_scene::persist::autosave::{Autosaver, check_recovery, recovery_path};
 use riss_scene::persist::{
-    FileStamp, ObjSpace, PersistError, atomic_write, gltf, obj::export_obj, save_scene,
+    FileStamp, ObjSpace, PersistError, atomic_write, gltf,
+    obj::export_obj,
+    save_scene,
+    stl::{StlEncoding, export_stl},
 };
 use riss_scene::{Mesh, Scene, Transform};
 
@@ -333,6 +336,126 @@ fn obj_export_reimports_to_the_same_triangles() {
     }
 }
 
+/// Every exported node's triangles as they should come back from an STL export: world or
+/// local corners, winding reversed for mirrored nodes in world space; with the node's path.
+fn expected_stl_triangles(scene: &Scene, space: ObjSpace) -> Vec<(String, Vec<[DVec3; 3]>)> {
+    let mut nodes = Vec::new();
+    for (id, _) in scene.depth_first() {
+        let node = scene.node(id).unwrap();
+        let Some(mesh) = node.mesh().and_then(|m| scene.mesh(m)) else {
+            continue;
+        };
+        let world = node.world_from_local();
+        let mirrored = space == ObjSpace::World && world.matrix3.determinant() < 0.0;
+        let triangles = (0..mesh.triangle_count())
+            .map(|t| {
+                let mut corners = mesh.triangle_vertices(t);
+                if space == ObjSpace::World {
+                    corners = corners.map(|p| world.transform_point3(p));
+                }
+                if mirrored {
+                    corners.swap(1, 2);
+                }
+                corners
+            })
+            .collect();
+        nodes.push((scene.path(id).unwrap(), triangles));
+    }
+    nodes
+}
+
+/// Asserts that `got` equals `expected` to f32 precision (the file holds f32 values).
+fn assert_same_corners(got: [DVec3; 3], expected: [DVec3; 3], what: &str) {
+    for (g, e) in got.iter().zip(&expected) {
+        assert!(
+            (*g - *e).abs().max_element() <= 1e-7 * (1.0 + e.abs().max_element()),
+            "{what}: {g} vs {e}"
+        );
+    }
+}
+
+#[test]
+fn stl_export_reimports_to_the_same_triangles() {
+    let dir = temp_dir("stl");
+    let scene = awkward_scene();
+    for space in [ObjSpace::World, ObjSpace::Local] {
+        let expected = expected_stl_triangles(&scene, space);
+        assert!(expected.len() > 1);
+        // Binary: one solid, every node's triangles in depth-first order.
+        let path = dir.join(format!("{space:?}.stl"));
+        export_stl(&scene, &path, space, StlEncoding::Binary).unwrap();
+        let all: Vec<[DVec3; 3]> = expected.iter().flat_map(|(_, t)| t.clone()).collect();
+        let size = std::fs::metadata(&path).unwrap().len();
+        assert_eq!(size, 84 + 50 * all.len() as u64);
+        let back = Scene::from_imported(import_stl(&path).unwrap()).unwrap();
+        let (_, node) = back.nodes().next().unwrap();
+        assert_eq!(node.name(), "riss STL export");
+        let mesh = back.mesh(node.mesh().unwrap()).unwrap();
+        assert_eq!(mesh.triangle_count(), all.len());
+        for (t, corners) in all.iter().enumerate() {
+            assert_same_corners(
+                mesh.triangle_vertices(t),
+                *corners,
+                &format!("{space:?} {t}"),
+            );
+        }
+        // ASCII: one solid per node, named by its path.
+        let path = dir.join(format!("{space:?}-ascii.stl"));
+        export_stl(&scene, &path, space, StlEncoding::Ascii).unwrap();
+        let back = Scene::from_imported(import_stl(&path).unwrap()).unwrap();
+        let roots: Vec<_> = back.roots().to_vec();
+        assert_eq!(roots.len(), expected.len());
+        for (root, (name, triangles)) in roots.iter().zip(&expected) {
+            let node = back.node(*root).unwrap();
+            assert_eq!(node.name(), name);
+            let mesh = back.mesh(node.mesh().unwrap()).unwrap();
+            assert_eq!(mesh.triangle_count(), triangles.len());
+            for (t, corners) in triangles.iter().enumerate() {
+                assert_same_corners(mesh.triangle_vertices(t), *corners, &format!("{name} {t}"));
+            }
+        }
+    }
+}
+
+#[test]
+fn stl_saved_by_extension_keeps_world_placement_and_a_single_node_name() {
+    let dir = temp_dir("stl-save");
+    let mut scene = Scene::new();
+    let cube = scene.add_mesh(common::unit_cube());
+    let placed = Transform::from_translation(DVec3::new(10.0, -2.0, 3.5));
+    scene
+        .add_node(None, "solid bracket", placed, Some(cube))
+        .unwrap();
+    let path = dir.join("bracket.STL");
+    save_scene(&scene, &path, None).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    // Binary, and not mistaken for ASCII by readers that trust the first word.
+    assert_eq!(bytes.len(), 84 + 50 * 12);
+    assert!(!bytes.starts_with(b"solid"));
+    let back = Scene::from_imported(import_file(&path).unwrap()).unwrap();
+    let (_, node) = back.nodes().next().unwrap();
+    assert_eq!(
+        node.name(),
+        "solid bracket".trim_start_matches("solid ").trim()
+    );
+    let mesh = back.mesh(node.mesh().unwrap()).unwrap();
+    let original = scene.mesh(cube).unwrap();
+    for t in 0..12 {
+        let expected = original
+            .triangle_vertices(t)
+            .map(|p| p + DVec3::new(10.0, -2.0, 3.5));
+        assert_same_corners(mesh.triangle_vertices(t), expected, &format!("{t}"));
+    }
+    // An empty scene writes a valid, empty file in both encodings.
+    let empty = Scene::new();
+    for encoding in [StlEncoding::Binary, StlEncoding::Ascii] {
+        let path = dir.join(format!("empty-{encoding:?}.stl"));
+        export_stl(&empty, &path, ObjSpace::World, encoding).unwrap();
+        let imported = import_stl(&path).unwrap();
+        assert!(imported.meshes.is_empty());
+    }
+}
+
 #[test]
 fn atomic_write_failure_keeps_the_old_file() {
     let dir = temp_dir("atomic");
@@ -383,7 +506,7 @@ fn a_file_changed_on_disk_is_not_overwritten() {
         Err(PersistError::ChangedOnDisk { .. })
     ));
     assert!(matches!(
-        save_scene(&scene, &dir.join("x.stl"), None),
+        save_scene(&scene, &dir.join("x.step"), None),
         Err(PersistError::UnsupportedFormat { .. })
     ));
 }

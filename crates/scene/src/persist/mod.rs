@@ -4,6 +4,7 @@
 //!   back exactly by [`crate::import::gltf`]: hierarchy, names, transforms bit for bit
 //!   (f64 values in `extras`), triangles in order, colours, visibility.
 //! - [`obj`]: OBJ + MTL export in world or local coordinates.
+//! - [`stl`]: STL export (binary or ASCII) in world or local coordinates.
 //! - [`atomic_write`]: every write goes to a temporary file in the target's folder, is
 //!   flushed and synced, then renamed over the target, so a crash at any moment leaves
 //!   the old file or the new one, never a torn one.
@@ -21,6 +22,7 @@ use crate::Scene;
 pub mod autosave;
 pub mod gltf;
 pub mod obj;
+pub mod stl;
 
 /// Why a save did not happen. In every case the target file is unchanged.
 #[derive(Debug, thiserror::Error)]
@@ -48,7 +50,7 @@ pub enum PersistError {
         path: PathBuf,
     },
     /// The extension names no format riss writes.
-    #[error("{}: unsupported file type for saving (expected .glb, .gltf or .obj)", path.display())]
+    #[error("{}: unsupported file type for saving (expected .glb, .gltf, .obj or .stl)", path.display())]
     UnsupportedFormat {
         /// The file.
         path: PathBuf,
@@ -157,7 +159,7 @@ impl FileStamp {
     }
 }
 
-/// Which coordinates OBJ export writes.
+/// Which coordinates the OBJ and STL exports write.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ObjSpace {
     /// Every node's vertices transformed to world space (what other programs show).
@@ -167,7 +169,8 @@ pub enum ObjSpace {
 }
 
 /// Saves `scene` to `path` in the format its extension names (`.glb`, `.gltf`, `.obj`
-/// with an `.mtl` beside it; OBJ in world coordinates), crash-safely.
+/// with an `.mtl` beside it, `.stl` binary; OBJ and STL in world coordinates),
+/// crash-safely.
 ///
 /// `expected` is the stamp of the file when it was opened (or last saved): if the file
 /// now differs, nothing is written and the error is [`PersistError::ChangedOnDisk`]. Pass
@@ -205,6 +208,7 @@ pub fn save_scene(
             atomic_write(path, |w| w.write_all(&bytes))?;
         }
         Some("obj") => obj::export_obj(scene, path, ObjSpace::World)?,
+        Some("stl") => stl::export_stl(scene, path, ObjSpace::World, stl::StlEncoding::Binary)?,
         _ => {
             return Err(PersistError::UnsupportedFormat {
                 path: path.to_path_buf(),
