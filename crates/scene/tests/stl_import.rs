@@ -458,3 +458,48 @@ fn the_scene_keeps_world_positions_of_stl_corners() {
     let mesh = scene.mesh(node.mesh().unwrap()).unwrap();
     assert_eq!(mesh.triangle_vertices(0)[1], DVec3::new(-1.0, 1.0, 0.0));
 }
+
+#[test]
+fn bad_stl_files_give_errors_that_say_where() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/bad-stl");
+    let binary = [
+        ("truncated.stl", 1084, "triangle 20 is incomplete"),
+        ("count-mismatch.stl", 584, "7 more"),
+        ("solid-header-wrong-count.stl", 584, "not ASCII STL either"),
+        ("nan-triangle-4.stl", 312, "triangle 4: vertex 1"),
+        ("huge-count.stl", 134, "4294967295 triangles"),
+    ];
+    for (name, at, what) in binary {
+        let path = dir.join(name);
+        match import_file(&path) {
+            Err(ImportError::Binary {
+                path: named,
+                offset,
+                message,
+            }) => {
+                assert_eq!(named, path);
+                assert_eq!(offset, at, "{name}: {message}");
+                assert!(message.contains(what), "{name}: {message}");
+            }
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+    for (name, at, what) in [
+        ("missing-vertex.stl", 6, "has 2 vertices"),
+        ("inf-ascii.stl", 6, "not finite"),
+    ] {
+        let path = dir.join(name);
+        match import_file(&path) {
+            Err(ImportError::Parse {
+                path: named,
+                line,
+                message,
+            }) => {
+                assert_eq!(named, path);
+                assert_eq!(line, at, "{name}: {message}");
+                assert!(message.contains(what), "{name}: {message}");
+            }
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+}
