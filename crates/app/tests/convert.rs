@@ -1,4 +1,4 @@
-//! `riss convert` between OBJ, .gltf and .glb.
+//! `riss convert` between OBJ, .gltf, .glb and STL.
 
 use riss::cli::run_args;
 use riss_scene::Scene;
@@ -74,14 +74,21 @@ fn converts_through_every_format_and_keeps_the_triangles() {
 fn bad_outputs_are_clear_errors_and_write_nothing() {
     let dir = std::env::temp_dir().join(format!("riss-convert-bad-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let stl = dir.join("scene.stl");
-    let (result, _, _) = run(&["convert", "-", stl.to_str().unwrap()]);
+    let step = dir.join("scene.step");
+    let (result, _, _) = run(&["convert", "-", step.to_str().unwrap()]);
     let message = result.unwrap_err().to_string();
     assert!(
-        message.contains("scene.stl") && message.contains("unsupported"),
+        message.contains("scene.step") && message.contains("unsupported"),
         "{message}"
     );
-    assert!(!stl.exists());
+    assert!(!step.exists());
+    let (result, _, _) = run(&[
+        "convert",
+        "-",
+        dir.join("x.obj").to_str().unwrap(),
+        "--ascii",
+    ]);
+    assert!(result.unwrap_err().to_string().contains("--ascii"));
     let (result, _, _) = run(&[
         "convert",
         "-",
@@ -100,5 +107,73 @@ fn bad_outputs_are_clear_errors_and_write_nothing() {
         0,
         "nothing written"
     );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Every triangle of a scene in world coordinates, nodes depth-first.
+fn world_triangles(scene: &Scene) -> Vec<[glam::DVec3; 3]> {
+    let mut triangles = Vec::new();
+    for (id, _) in scene.depth_first() {
+        let node = scene.node(id).unwrap();
+        let Some(mesh) = node.mesh().and_then(|m| scene.mesh(m)) else {
+            continue;
+        };
+        let world = node.world_from_local();
+        for t in 0..mesh.triangle_count() {
+            triangles.push(mesh.triangle_vertices(t).map(|p| world.transform_point3(p)));
+        }
+    }
+    triangles
+}
+
+fn assert_same_triangles(got: &[[glam::DVec3; 3]], expected: &[[glam::DVec3; 3]]) {
+    assert_eq!(got.len(), expected.len());
+    for (t, (g, e)) in got.iter().zip(expected).enumerate() {
+        for (g, e) in g.iter().zip(e) {
+            assert!(
+                (*g - *e).abs().max_element() <= 1e-6 * (1.0 + e.abs().max_element()),
+                "triangle {t}: {g} vs {e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn obj_to_stl_keeps_world_placement_binary_and_ascii() {
+    let dir = std::env::temp_dir().join(format!("riss-convert-stl-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let obj = dir.join("in.obj");
+    run(&["convert", "default", obj.to_str().unwrap()])
+        .0
+        .unwrap();
+    let from_obj = load(&obj);
+    let expected = world_triangles(&from_obj);
+    for (name, flags) in [("out.stl", &[][..]), ("out-ascii.STL", &["--ascii"][..])] {
+        let stl = dir.join(name);
+        let mut args = vec!["convert", obj.to_str().unwrap(), stl.to_str().unwrap()];
+        args.extend_from_slice(flags);
+        let (result, out, _) = run(&args);
+        result.unwrap();
+        assert!(out.contains("triangles"), "{out}");
+        let bytes = std::fs::read(&stl).unwrap();
+        assert_eq!(bytes.starts_with(b"solid "), !flags.is_empty(), "{name}");
+        let from_stl = load(&stl);
+        assert_same_triangles(&world_triangles(&from_stl), &expected);
+    }
+    // --local writes each node's own frame: the default scene's placed parts move.
+    let local = dir.join("local.stl");
+    run(&["convert", "default", local.to_str().unwrap(), "--local"])
+        .0
+        .unwrap();
+    let world = dir.join("world.stl");
+    run(&["convert", "default", world.to_str().unwrap()])
+        .0
+        .unwrap();
+    let (local, world) = (load(&local), load(&world));
+    assert_eq!(
+        local.stats().stored_triangles,
+        world.stats().stored_triangles
+    );
+    assert_ne!(local.visible_world_aabb(), world.visible_world_aabb());
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -9,8 +9,9 @@
 //! - A top-level BVH over the nodes' world boxes lets a pick test few nodes.
 //! - [`Scene::pick`] / [`Scene::pick_all`] move the world ray into each candidate node's
 //!   local frame and report the hit in local and world coordinates ([`Hit`]).
-//! - Importers for OBJ and glTF ([`import`]), triangle selection ([`selection`]), and
-//!   saving: glTF/GLB scene files, OBJ export, crash-safe writes and autosave ([`persist`]).
+//! - Importers for OBJ, glTF and STL ([`import`]), triangle selection ([`selection`]),
+//!   and saving: glTF/GLB scene files, OBJ and STL export, crash-safe writes and autosave
+//!   ([`persist`]).
 
 mod bvh;
 pub mod import;

@@ -17,12 +17,12 @@ Subcommands (`riss [FILE]` without one opens the editor window):
   riss pick SCENE --ray=OX,OY,OZ,DX,DY,DZ [--ray=...]... [--all]
   riss pick SCENE --view top|front|side|persp --size WxH --pixel=X,Y [--pixel=...]... [--all]
       one JSON line per query: the node, triangle, distance and points hit
-  riss convert IN OUT [--local]
-      convert between .obj, .gltf and .glb by the extensions
+  riss convert IN OUT [--local] [--ascii]
+      convert between .obj, .gltf, .glb and .stl by the extensions
   riss render SCENE --out FILE.png [--view all|top|front|side|persp] [--size WxH] [--mode shaded|wireframe|xray]
       the starting views headless to a PNG (all: front, side / top, persp)
   riss help [SUBCOMMAND]
-SCENE is an .obj, .gltf or .glb file; '-' or 'default' is the built-in default scene.
+SCENE is an .obj, .gltf, .glb or .stl file; '-' or 'default' is the built-in default scene.
 ";
 
 /// riss: a CAD-style mesh editor (command line).
@@ -33,7 +33,7 @@ pub struct Cli {
     /// the default scene), and `riss::cli::run` prints the default scene's hierarchy.
     #[command(subcommand)]
     pub command: Option<Command>,
-    /// The scene the editor opens (.obj, .gltf, .glb); it must exist, so that a mistyped
+    /// The scene the editor opens (.obj, .gltf, .glb, .stl); it must exist, so that a mistyped
     /// subcommand is an error here rather than a window with an error in it.
     #[arg(value_name = "FILE", value_parser = existing_file)]
     pub file: Option<PathBuf>,
@@ -58,7 +58,7 @@ pub enum Command {
     Info(InfoArgs),
     /// Pick a scene with world rays or view pixels; one JSON line per query.
     Pick(PickArgs),
-    /// Convert between OBJ, .gltf and .glb (by the extensions).
+    /// Convert between OBJ, .gltf, .glb and STL (by the extensions).
     Convert(ConvertArgs),
     /// Render the starting views headless to a PNG.
     Render(RenderArgs),
@@ -67,7 +67,7 @@ pub enum Command {
 /// Arguments of `riss info`.
 #[derive(Debug, Clone, Args)]
 pub struct InfoArgs {
-    /// Scene file (.obj, .gltf, .glb); '-', 'default' or nothing for the default scene.
+    /// Scene file (.obj, .gltf, .glb, .stl); '-', 'default' or nothing for the default scene.
     pub scene: Option<String>,
     /// Print one JSON document instead of the tree.
     #[arg(long)]
@@ -104,7 +104,7 @@ pub enum QueryRef {
 /// Arguments of `riss pick`.
 #[derive(Debug, Clone, Args)]
 pub struct PickArgs {
-    /// Scene file (.obj, .gltf, .glb); '-' or 'default' for the default scene.
+    /// Scene file (.obj, .gltf, .glb, .stl); '-' or 'default' for the default scene.
     pub scene: String,
     /// A world-space ray: origin and direction (any length but zero).
     #[arg(
@@ -254,15 +254,19 @@ where
 /// Arguments of `riss convert`.
 #[derive(Debug, Args)]
 pub struct ConvertArgs {
-    /// The scene to read (`.obj`, `.gltf`, `.glb`; `-` or `default` for the default scene).
+    /// The scene to read (`.obj`, `.gltf`, `.glb`, `.stl`; `-` or `default` for the default
+    /// scene).
     pub input: String,
     /// The file to write; its extension picks the format (`.glb`, `.gltf`, `.obj` with an
-    /// `.mtl` beside it). Written crash-safely: a failure leaves any old file as it was.
+    /// `.mtl` beside it, `.stl`). Written crash-safely: a failure leaves any old file as it was.
     pub output: PathBuf,
-    /// For OBJ output: write every node's vertices in its local frame instead of world
-    /// coordinates.
+    /// For OBJ and STL output: write every node's vertices in its local frame instead of
+    /// world coordinates.
     #[arg(long)]
     pub local: bool,
+    /// For STL output: write ASCII STL instead of binary.
+    #[arg(long)]
+    pub ascii: bool,
 }
 
 /// Which views `riss render` draws.
@@ -307,7 +311,7 @@ pub enum ShadingArg {
 /// Arguments of `riss render`.
 #[derive(Debug, Clone, Args)]
 pub struct RenderArgs {
-    /// Scene file (.obj, .gltf, .glb); '-' or 'default' for the default scene.
+    /// Scene file (.obj, .gltf, .glb, .stl); '-' or 'default' for the default scene.
     pub scene: String,
     /// The PNG to write.
     #[arg(long, value_name = "FILE.png")]

@@ -1,7 +1,8 @@
-//! `riss convert IN OUT`: converts between OBJ, .gltf and .glb by the extensions.
+//! `riss convert IN OUT`: converts between OBJ, .gltf, .glb and STL by the extensions.
 
 use std::io::Write;
 
+use riss_scene::persist::stl::{StlEncoding, export_stl};
 use riss_scene::persist::{ObjSpace, PersistError, obj::export_obj, save_scene};
 
 use super::args::ConvertArgs;
@@ -20,19 +21,30 @@ pub fn convert(args: &ConvertArgs, out: &mut dyn Write, err: &mut dyn Write) -> 
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
+    let space = if args.local {
+        ObjSpace::Local
+    } else {
+        ObjSpace::World
+    };
+    if args.ascii && extension.as_deref() != Some("stl") {
+        return Err(Error::ConvertOption(
+            "--ascii applies only to STL output".into(),
+        ));
+    }
     match extension.as_deref() {
-        Some("obj") => {
-            let space = if args.local {
-                ObjSpace::Local
+        Some("obj") => export_obj(scene, &args.output, space)?,
+        Some("stl") => {
+            let encoding = if args.ascii {
+                StlEncoding::Ascii
             } else {
-                ObjSpace::World
+                StlEncoding::Binary
             };
-            export_obj(scene, &args.output, space)?;
+            export_stl(scene, &args.output, space, encoding)?;
         }
         Some("glb") | Some("gltf") => {
             if args.local {
                 return Err(Error::ConvertOption(
-                    "--local applies only to OBJ output".into(),
+                    "--local applies only to OBJ and STL output".into(),
                 ));
             }
             save_scene(scene, &args.output, None)?;

@@ -12,7 +12,7 @@
 //! queries are answered from the select buffer of one render of the view (id buffer and
 //! depth) instead of the ray, in the same JSON lines.
 //!
-//! SCENE is an `.obj`, `.gltf` or `.glb` file; `-` or `default` (or, for `info`, nothing)
+//! SCENE is an `.obj`, `.gltf`, `.glb` or `.stl` file; `-` or `default` (or, for `info`, nothing)
 //! selects the default scene compiled into the binary.
 //!
 //! `pick` prints one JSON object per query, one per line, in the order the queries were

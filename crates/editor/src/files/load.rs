@@ -244,7 +244,8 @@ impl<P: MeshPrepare> std::fmt::Debug for LoadJob<P> {
 }
 
 impl LoadJob<NoPrepare> {
-    /// Starts loading `path` (`.obj`, `.gltf`, `.glb`) on a new thread, with no per-mesh
+    /// Starts loading `path` (`.obj`, `.gltf`, `.glb`, `.stl`, or an STL without a known
+    /// extension) on a new thread, with no per-mesh
     /// work; returns at once. See [`LoadJob::start_preparing`].
     pub fn start(path: PathBuf) -> Self {
         Self::start_preparing(path, Arc::new(NoPrepare))
@@ -252,7 +253,8 @@ impl LoadJob<NoPrepare> {
 }
 
 impl<P: MeshPrepare> LoadJob<P> {
-    /// Starts loading `path` (`.obj`, `.gltf`, `.glb`) on a new thread; returns at once.
+    /// Starts loading `path` (`.obj`, `.gltf`, `.glb`, `.stl`, or an STL without a known
+    /// extension) on a new thread; returns at once.
     ///
     /// The file is read in [`READ_CHUNK`] pieces with a real byte fraction (then stamped
     /// from the page cache), parsed from memory and built into a [`Scene`]; then `prepare`
@@ -378,8 +380,9 @@ fn load_document<P: MeshPrepare>(
     options: &ReadOptions,
     prepare: &P,
 ) -> LoadResult<P::Prepared> {
-    // Refuse an unsupported file before reading it all.
-    let format = Format::of(path).map_err(|e| LoadFailure::import(path, &e))?;
+    // A known extension decides before the read; any other file is read and its content
+    // decides (an STL without an extension), or it is refused then.
+    let by_extension = Format::of(path).ok();
     let io = |source: std::io::Error| {
         LoadFailure::import(
             path,
@@ -449,6 +452,10 @@ fn load_document<P: MeshPrepare>(
     }
     shared.set_stage(LoadStage::Parsing);
     let start = Instant::now();
+    let format = match by_extension {
+        Some(format) => format,
+        None => Format::sniff(path, &bytes).map_err(|e| LoadFailure::import(path, &e))?,
+    };
     let imported = riss_scene::import::import_bytes(path, format, &bytes)
         .map_err(|e| LoadFailure::import(path, &e))?;
     drop(bytes);
@@ -602,6 +609,21 @@ mod tests {
         let failure = finish(LoadJob::start(path)).unwrap_err();
         assert!(failure.message.contains("notes.txt"), "{failure}");
         assert!(failure.message.contains("unsupported"), "{failure}");
+    }
+
+    #[test]
+    fn an_stl_without_an_extension_loads_by_its_content() {
+        let dir = tempfile::tempdir().unwrap();
+        let text = "solid part\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n\
+                    vertex 0 1 0\nendloop\nendfacet\nendsolid part\n";
+        let path = write(dir.path(), "part", text);
+        let document = finish(LoadJob::start(path.clone())).unwrap();
+        assert_eq!(document.scene.stats().stored_triangles, 1);
+        let (_, node) = document.scene.nodes().next().unwrap();
+        assert_eq!(node.name(), "part");
+        let path = write(dir.path(), "part.STL", text);
+        let document = finish(LoadJob::start(path)).unwrap();
+        assert_eq!(document.scene.stats().stored_triangles, 1);
     }
 
     #[test]

@@ -21,7 +21,7 @@ pub const DEFAULT_SCENE_NAME: &str = "default_scene.gltf";
 pub enum SceneSource {
     /// The embedded default scene.
     Default,
-    /// A file (`.obj`, `.gltf`, `.glb`).
+    /// A file (`.obj`, `.gltf`, `.glb`, `.stl`, or an STL without a known extension).
     File(PathBuf),
 }
 

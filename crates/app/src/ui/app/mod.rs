@@ -195,9 +195,12 @@ impl RissApp {
 
     fn open_dialog(&mut self) {
         let mut dialog = rfd::FileDialog::new()
-            .add_filter("Meshes and scenes", &["obj", "glb", "gltf"])
+            .add_filter("Meshes and scenes", &["obj", "glb", "gltf", "stl", "STL"])
             .add_filter("Wavefront OBJ", &["obj"])
-            .add_filter("glTF", &["glb", "gltf"]);
+            .add_filter("glTF", &["glb", "gltf"])
+            // Both cases: some dialogs match patterns case-sensitively, and CAD programs
+            // often write `.STL`.
+            .add_filter("STL", &["stl", "STL"]);
         if let Some(dir) = self.session.file().and_then(Path::parent) {
             dialog = dialog.set_directory(dir);
         }
