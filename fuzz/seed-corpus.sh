@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Fills fuzz/corpus/obj_import and fuzz/corpus/gltf_import with the seed inputs
+# Fills fuzz/corpus/obj_import, fuzz/corpus/gltf_import and fuzz/corpus/stl_import with
+# the seed inputs
 # (docs/fuzzing.md). Safe to run again: it only adds files.
 #
 # The seeds ship with the repository (the same files `cargo test` in fuzz/ checks). The
@@ -16,7 +17,8 @@ fi
 shared=${RISS_SHARED:-$root/../shared}
 obj=$fuzz/corpus/obj_import
 gltf=$fuzz/corpus/gltf_import
-mkdir -p "$obj" "$gltf"
+stl=$fuzz/corpus/stl_import
+mkdir -p "$obj" "$gltf" "$stl"
 
 # Copies every file under $2 into $1, named after its path (so that same-named files
 # from different folders do not overwrite each other).
@@ -42,6 +44,14 @@ copy_tree "$gltf" "$fuzz/seeds/gltf" seed
 cp "$root/assets/default_scene.gltf" "$gltf/assets-default_scene.gltf"
 copy_tree "$gltf" "$root/crates/scene/tests/data/fuzz-crashers/gltf" crasher
 
+# STL: the licensed real files (binary and ASCII, multi-solid, no extension), the
+# malformed ones written for the tests, and the kept crashers (when there are any).
+copy_tree "$stl" "$root/crates/scene/tests/data/stl" tests
+copy_tree "$stl" "$root/crates/scene/tests/data/bad-stl" bad
+if [ -d "$root/crates/scene/tests/data/fuzz-crashers/stl" ]; then
+    copy_tree "$stl" "$root/crates/scene/tests/data/fuzz-crashers/stl" crasher
+fi
+
 # From the shared folder, the OBJ and MTL files the repository lacks: the meshes without
 # a licence (suzanne, teapot) and the two stress files of bad-obj; not the Stanford
 # scans (bunny, armadillo, dragon: too slow per input).
@@ -63,4 +73,4 @@ else
     echo "shared data: none at $shared (only the repository's seeds are used)"
 fi
 
-echo "obj_import: $(find "$obj" -type f | wc -l) files; gltf_import: $(find "$gltf" -type f | wc -l) files"
+echo "obj_import: $(find "$obj" -type f | wc -l) files; gltf_import: $(find "$gltf" -type f | wc -l) files; stl_import: $(find "$stl" -type f | wc -l) files"

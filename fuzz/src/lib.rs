@@ -1,4 +1,4 @@
-//! What the fuzz targets check, shared by both (see `docs/fuzzing.md`).
+//! What the fuzz targets check, shared by all of them (see `docs/fuzzing.md`).
 //!
 //! An input passes when the importer returns either a clear error or a scene that keeps
 //! every promise [`ImportedScene`] documents, that [`Scene::from_imported`] accepts, and
@@ -10,13 +10,15 @@ use std::path::Path;
 
 use glam::DVec3;
 use riss_math::{Plane, Ray};
-use riss_scene::import::{ImportError, ImportedScene, gltf, obj};
+use riss_scene::import::{ImportError, ImportedScene, gltf, obj, stl};
 use riss_scene::{PickOptions, Scene};
 
 /// The file name the inputs are imported under (it must appear in every message).
 pub const OBJ_NAME: &str = "fuzz.obj";
 /// The file name glTF inputs are imported under.
 pub const GLTF_NAME: &str = "fuzz.gltf";
+/// The file name STL inputs are imported under.
+pub const STL_NAME: &str = "fuzz.stl";
 
 /// Imports `data` as OBJ (no material folder, so no file is opened) and checks the result.
 pub fn check_obj(data: &[u8]) {
@@ -33,6 +35,61 @@ pub fn check_gltf(data: &[u8]) {
         Ok(imported) => check_scene(imported),
         Err(error) => check_gltf_error(&error),
     }
+}
+
+/// Imports `data` as STL (binary or ASCII) and checks the result.
+pub fn check_stl(data: &[u8]) {
+    match stl::import_stl_bytes(Path::new(STL_NAME), data) {
+        Ok(imported) => {
+            check_stl_scene(&imported, data);
+            check_scene(imported);
+        }
+        Err(error) => check_stl_error(&error, data.len()),
+    }
+}
+
+/// What an STL import promises beyond the general invariants: one root node per solid,
+/// three vertices per facet in order, a unit (or fallback) normal per vertex, and for a
+/// binary file, exactly the facets its size holds.
+pub fn check_stl_scene(imported: &ImportedScene, data: &[u8]) {
+    assert!(!imported.nodes.is_empty(), "an STL import without nodes");
+    for node in &imported.nodes {
+        assert!(node.parent.is_none(), "an STL solid that is not a root");
+        assert!(!node.name.is_empty(), "an STL node without a name");
+    }
+    for mesh in &imported.meshes {
+        let expected: Vec<u32> = (0..mesh.positions.len() as u32).collect();
+        assert_eq!(mesh.indices, expected, "STL vertices are not one per corner");
+        let normals = mesh.normals.as_ref().expect("STL meshes have normals");
+        assert!(
+            normals.iter().all(|n| (n.length() - 1.0).abs() < 1e-3),
+            "an STL normal that is not unit length"
+        );
+    }
+    let binary_size = data.len() >= 84
+        && 84 + 50 * u64::from(u32::from_le_bytes([data[80], data[81], data[82], data[83]]))
+            == data.len() as u64;
+    if binary_size {
+        let corners: usize = imported.meshes.iter().map(|m| m.positions.len()).sum();
+        assert_eq!(corners, 3 * (data.len() - 84) / 50, "binary facets lost");
+    }
+}
+
+/// An STL error is a parse error with a line (ASCII) or a binary error with an offset
+/// inside the file (binary), naming the file.
+pub fn check_stl_error(error: &ImportError, size: usize) {
+    let text = error.to_string();
+    match error {
+        ImportError::Parse { line, .. } => assert!(*line >= 1, "line 0 in {text}"),
+        ImportError::Binary { offset, .. } => {
+            assert!(*offset <= size as u64, "offset past the end in {text}")
+        }
+        _ => panic!("STL import gave an error of another kind: {text}"),
+    }
+    assert!(
+        text.contains(STL_NAME),
+        "the error does not name the file: {text}"
+    );
 }
 
 /// An OBJ error is a parse error with a line, naming the file. The two messages of the

@@ -3,10 +3,12 @@
 //!
 //! - OBJ: everything under `crates/scene/tests/data` (the licensed real meshes, the 61
 //!   hostile files and 79 AFL crashers of `bad-obj/`, and the kept fuzz crashers);
-//! - glTF: `fuzz/seeds/gltf`, `assets/default_scene.gltf` and the kept glTF crashers.
+//! - glTF: `fuzz/seeds/gltf`, `assets/default_scene.gltf` and the kept glTF crashers;
+//! - STL: `crates/scene/tests/data/stl` (the licensed real files), `bad-stl` (malformed
+//!   files written for the tests) and the kept STL crashers, when there are any.
 //!
 //! Every input must pass what the fuzzer checks ([`riss_fuzz::check_obj`],
-//! [`riss_fuzz::check_gltf`]). A corpus folder that is missing or empty fails the test:
+//! [`riss_fuzz::check_gltf`], [`riss_fuzz::check_stl`]). A corpus folder that is missing or empty fails the test:
 //! a corpus that silently shrank would otherwise pass with nothing checked.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -103,4 +105,17 @@ fn gltf_corpus_passes_the_fuzz_checks() {
     );
     files.push(default_scene);
     check_all(&files, riss_fuzz::check_gltf);
+}
+
+#[test]
+fn stl_corpus_passes_the_fuzz_checks() {
+    let data = repository().join("crates/scene/tests/data");
+    let mut files = corpus_files(&data.join("stl"));
+    files.extend(corpus_files(&data.join("bad-stl")));
+    // Crashers are kept only when fuzzing finds some.
+    let crashers = data.join("fuzz-crashers/stl");
+    if crashers.is_dir() {
+        files.extend(corpus_files(&crashers));
+    }
+    check_all(&files, riss_fuzz::check_stl);
 }
