@@ -801,7 +801,12 @@ fn bad_files_are_errors_naming_the_file() {
         ),
         write_file(dir.path(), "broken.gltf", "{ \"asset\": "),
         write_file(dir.path(), "empty.glb", ""),
-        write_file(dir.path(), "mesh.stl", "solid x\n"),
+        write_file(
+            dir.path(),
+            "mesh.stl",
+            "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nendloop\nendfacet\nendsolid x\n",
+        ),
+        write_file(dir.path(), "notes.xyz", "hello\n"),
     ];
     for path in &cases {
         let name = path.file_name().unwrap().to_str().unwrap();

@@ -1,8 +1,10 @@
-//! `riss convert IN OUT`: converts between OBJ, .gltf, .glb and PLY by the extensions.
+//! `riss convert IN OUT`: converts between OBJ, .gltf, .glb, STL and PLY by the
+//! extensions.
 
 use std::io::Write;
 
 use riss_scene::persist::ply::{PlyEncoding, export_ply};
+use riss_scene::persist::stl::{StlEncoding, export_stl};
 use riss_scene::persist::{ObjSpace, PersistError, obj::export_obj, save_scene};
 
 use super::args::ConvertArgs;
@@ -26,13 +28,33 @@ pub fn convert(args: &ConvertArgs, out: &mut dyn Write, err: &mut dyn Write) -> 
     } else {
         ObjSpace::World
     };
+    if args.ascii && !matches!(extension.as_deref(), Some("stl") | Some("ply")) {
+        return Err(Error::ConvertOption(
+            "--ascii applies only to STL and PLY output".into(),
+        ));
+    }
     match extension.as_deref() {
         Some("obj") => export_obj(scene, &args.output, space)?,
-        Some("ply") => export_ply(scene, &args.output, space, PlyEncoding::BinaryLittleEndian)?,
+        Some("stl") => {
+            let encoding = if args.ascii {
+                StlEncoding::Ascii
+            } else {
+                StlEncoding::Binary
+            };
+            export_stl(scene, &args.output, space, encoding)?;
+        }
+        Some("ply") => {
+            let encoding = if args.ascii {
+                PlyEncoding::Ascii
+            } else {
+                PlyEncoding::BinaryLittleEndian
+            };
+            export_ply(scene, &args.output, space, encoding)?;
+        }
         Some("glb") | Some("gltf") => {
             if args.local {
                 return Err(Error::ConvertOption(
-                    "--local applies only to OBJ and PLY output".into(),
+                    "--local applies only to OBJ, STL and PLY output".into(),
                 ));
             }
             save_scene(scene, &args.output, None)?;

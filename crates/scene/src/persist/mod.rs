@@ -5,6 +5,7 @@
 //!   (f64 values in `extras`), triangles in order, colours, visibility.
 //! - [`obj`]: OBJ + MTL export in world or local coordinates.
 //! - [`ply`]: PLY export (the scene as one mesh), binary or ASCII, world or local.
+//! - [`stl`]: STL export (binary or ASCII) in world or local coordinates.
 //! - [`atomic_write`]: every write goes to a temporary file in the target's folder, is
 //!   flushed and synced, then renamed over the target, so a crash at any moment leaves
 //!   the old file or the new one, never a torn one.
@@ -23,6 +24,7 @@ pub mod autosave;
 pub mod gltf;
 pub mod obj;
 pub mod ply;
+pub mod stl;
 
 /// Why a save did not happen. In every case the target file is unchanged.
 #[derive(Debug, thiserror::Error)]
@@ -50,7 +52,7 @@ pub enum PersistError {
         path: PathBuf,
     },
     /// The extension names no format riss writes.
-    #[error("{}: unsupported file type for saving (expected .glb, .gltf, .obj or .ply)", path.display())]
+    #[error("{}: unsupported file type for saving (expected .glb, .gltf, .obj, .stl or .ply)", path.display())]
     UnsupportedFormat {
         /// The file.
         path: PathBuf,
@@ -159,7 +161,7 @@ impl FileStamp {
     }
 }
 
-/// Which coordinates OBJ and PLY export write.
+/// Which coordinates the OBJ, STL and PLY exports write.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ObjSpace {
     /// Every node's vertices transformed to world space (what other programs show).
@@ -169,7 +171,7 @@ pub enum ObjSpace {
 }
 
 /// Saves `scene` to `path` in the format its extension names (`.glb`, `.gltf`, `.obj`
-/// with an `.mtl` beside it, `.ply` binary; OBJ and PLY in world coordinates),
+/// with an `.mtl` beside it, `.stl` and `.ply` binary; OBJ, STL and PLY in world coordinates),
 /// crash-safely.
 ///
 /// `expected` is the stamp of the file when it was opened (or last saved): if the file
@@ -209,6 +211,7 @@ pub fn save_scene(
         }
         Some("obj") => obj::export_obj(scene, path, ObjSpace::World)?,
         Some("ply") => ply::export_ply(scene, path, ObjSpace::World, Default::default())?,
+        Some("stl") => stl::export_stl(scene, path, ObjSpace::World, stl::StlEncoding::Binary)?,
         _ => {
             return Err(PersistError::UnsupportedFormat {
                 path: path.to_path_buf(),
