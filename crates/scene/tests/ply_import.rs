@@ -933,6 +933,16 @@ fn malformed_headers_name_the_line() {
             "must be a number, not a list",
         ),
         (
+            "ply\nformat ascii 1.0\nelement vertex 3\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n3 0 1 2\n",
+            3,
+            "has no property `x`",
+        ),
+        (
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 2\nend_header\n0 0 0\n1 0 0\n0 1 0\n",
+            7,
+            "has no `vertex_indices`",
+        ),
+        (
             "ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n3 0 1 2\n",
             3,
             "faces but no `vertex` element",

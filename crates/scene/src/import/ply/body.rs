@@ -252,15 +252,7 @@ fn read_elements<S: Source>(
         None => 0,
     };
     for element in &header.elements {
-        if element.properties.is_empty() || element.count == 0 {
-            // Entries without properties take no bytes: nothing to read, and no loop over
-            // a count the file may make as large as it likes.
-            if element.name == "face" && element.count > 0 {
-                return Err(at_header(
-                    element.line,
-                    "element `face` has no `vertex_indices` (or `vertex_index`) list",
-                ));
-            }
+        if element.count == 0 {
             continue;
         }
         let steps = match element.name.as_str() {
@@ -275,6 +267,9 @@ fn read_elements<S: Source>(
                 out.has_faces = true;
                 face_steps(element)?
             }
+            // Entries without properties take no bytes: nothing to read, and no loop over
+            // a count the file may make as large as it likes.
+            _ if element.properties.is_empty() => continue,
             _ => {
                 if element.name == "tristrips" {
                     out.skipped_geometry.push(element.name.clone());
