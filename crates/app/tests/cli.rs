@@ -800,7 +800,11 @@ fn bad_files_are_errors_naming_the_file() {
         ),
         write_file(dir.path(), "broken.gltf", "{ \"asset\": "),
         write_file(dir.path(), "empty.glb", ""),
-        write_file(dir.path(), "mesh.stl", "solid x\n"),
+        write_file(
+            dir.path(),
+            "mesh.stl",
+            "solid x\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n",
+        ),
     ];
     for path in &cases {
         let name = path.file_name().unwrap().to_str().unwrap();
