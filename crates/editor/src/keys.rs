@@ -38,6 +38,18 @@ impl Modifiers {
         ctrl: true,
         alt: false,
     };
+    /// Only Alt.
+    pub const ALT: Self = Self {
+        shift: false,
+        ctrl: false,
+        alt: true,
+    };
+    /// Ctrl and Shift.
+    pub const CTRL_SHIFT: Self = Self {
+        shift: true,
+        ctrl: true,
+        alt: false,
+    };
 
     /// The selection operation these modifiers ask for: Shift adds, Ctrl toggles.
     pub fn select_op(self) -> SelectOp {
@@ -446,16 +458,8 @@ pub fn action_for(key: Key, modifiers: Modifiers) -> Option<Action> {
 mod tests {
     use super::*;
 
-    const ALT: Modifiers = Modifiers {
-        shift: false,
-        ctrl: false,
-        alt: true,
-    };
-    const CTRL_SHIFT: Modifiers = Modifiers {
-        shift: true,
-        ctrl: true,
-        alt: false,
-    };
+    const ALT: Modifiers = Modifiers::ALT;
+    const CTRL_SHIFT: Modifiers = Modifiers::CTRL_SHIFT;
 
     #[test]
     fn specific_chords_win_over_general_ones() {

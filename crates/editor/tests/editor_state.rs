@@ -20,16 +20,8 @@ const TOP: usize = 2;
 const PERSP: usize = 3;
 const PANE_SIZE: DVec2 = DVec2::new(800.0, 600.0);
 
-const ALT: Modifiers = Modifiers {
-    shift: false,
-    ctrl: false,
-    alt: true,
-};
-const CTRL_SHIFT: Modifiers = Modifiers {
-    shift: true,
-    ctrl: true,
-    alt: false,
-};
+const ALT: Modifiers = Modifiers::ALT;
+const CTRL_SHIFT: Modifiers = Modifiers::CTRL_SHIFT;
 
 /// The editor on the default scene, every pane laid out at 800 x 600.
 fn editor() -> EditorState {
