@@ -38,9 +38,10 @@ copy_tree() {
 # files of bad-obj/ with the AFL crashers of tinyobjloader, the kept fuzz crashers).
 copy_tree "$obj" "$root/crates/scene/tests/data" tests
 
-# glTF: the seeds written by seeds/make_gltf_seeds.py, the default scene, and the kept
-# crashers.
+# glTF: the seeds written by seeds/make_gltf_seeds.py, the default scene, the
+# EXT_meshopt_compression files written by gltfpack, and the kept crashers.
 copy_tree "$gltf" "$fuzz/seeds/gltf" seed
+copy_tree "$gltf" "$root/crates/scene/tests/data/gltf-meshopt" meshopt
 cp "$root/assets/default_scene.gltf" "$gltf/assets-default_scene.gltf"
 copy_tree "$gltf" "$root/crates/scene/tests/data/fuzz-crashers/gltf" crasher
 

@@ -3,7 +3,8 @@
 //!
 //! - OBJ: everything under `crates/scene/tests/data` (the licensed real meshes, the 61
 //!   hostile files and 79 AFL crashers of `bad-obj/`, and the kept fuzz crashers);
-//! - glTF: `fuzz/seeds/gltf`, `assets/default_scene.gltf` and the kept glTF crashers;
+//! - glTF: `fuzz/seeds/gltf`, `assets/default_scene.gltf`, the EXT_meshopt_compression
+//!   files of `gltf-meshopt` and the kept glTF crashers;
 //! - STL: `crates/scene/tests/data/stl` (the licensed real files), `bad-stl` (malformed
 //!   files written for the tests) and the kept STL crashers, when there are any.
 //!
@@ -96,6 +97,9 @@ fn gltf_corpus_passes_the_fuzz_checks() {
     let mut files = corpus_files(&root.join("fuzz/seeds/gltf"));
     files.extend(corpus_files(
         &root.join("crates/scene/tests/data/fuzz-crashers/gltf"),
+    ));
+    files.extend(corpus_files(
+        &root.join("crates/scene/tests/data/gltf-meshopt"),
     ));
     let default_scene = root.join("assets/default_scene.gltf");
     assert!(

@@ -1027,13 +1027,14 @@ fn lenient_files_pass_the_khronos_validator() {
         "the glTF validator is not installed: run `npm ci --prefix tools/gltf-validator`"
     );
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
-    let mut files: Vec<PathBuf> = ["gltf-lenient", "gltf-quantized"]
+    let mut files: Vec<PathBuf> = ["gltf-lenient", "gltf-quantized", "gltf-meshopt"]
         .iter()
         .flat_map(|dir| std::fs::read_dir(data.join(dir)).unwrap())
         .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "gltf" || e == "glb"))
         .collect();
     files.sort();
-    assert!(files.len() >= 5);
+    assert!(files.len() >= 12);
     let output = std::process::Command::new("node")
         .arg(&script)
         .args(&files)
@@ -1221,19 +1222,19 @@ fn normalized_signed_minimum_is_clamped_to_minus_one() {
 }
 
 // ---------------------------------------------------------------------------------------
-// Compression extensions riss does not decode: refused by name, never read as zeros
+// Draco, which riss does not decode: refused by name, never read as zeros (meshopt is
+// decoded: tests/gltf_meshopt.rs)
 // ---------------------------------------------------------------------------------------
 
 #[test]
-fn required_compression_extensions_are_refused_by_name() {
-    for extension in ["KHR_draco_mesh_compression", "EXT_meshopt_compression"] {
-        let json = format!(
-            r#"{{"asset":{{"version":"2.0"}},"extensionsUsed":["{extension}"],
-            "extensionsRequired":["{extension}"]}}"#
-        );
-        let message = load_err("c.gltf", json.as_bytes(), "/extensionsRequired/0");
-        assert!(message.contains(extension), "{message}");
-    }
+fn required_draco_is_refused_by_name() {
+    let extension = "KHR_draco_mesh_compression";
+    let json = format!(
+        r#"{{"asset":{{"version":"2.0"}},"extensionsUsed":["{extension}"],
+        "extensionsRequired":["{extension}"]}}"#
+    );
+    let message = load_err("c.gltf", json.as_bytes(), "/extensionsRequired/0");
+    assert!(message.contains(extension), "{message}");
 }
 
 #[test]

@@ -276,6 +276,14 @@ impl Importer<'_> {
     /// range in it, checked against the buffer's length. (A range, not a slice, so that
     /// the caller can borrow the buffer and the error context side by side.)
     fn load_view(&mut self, v: usize) -> Result<(usize, std::ops::Range<usize>), ImportError> {
+        if let Some(slot) = self.decode_compressed_view(v)? {
+            let length = self
+                .buffers
+                .get(slot)
+                .and_then(|d| d.as_deref())
+                .map_or(0, <[u8]>::len);
+            return Ok((slot, 0..length));
+        }
         let Some(view) = self.root.buffer_views.get(v) else {
             return Err(self.ctx.error(
                 format!("/bufferViews/{v}"),

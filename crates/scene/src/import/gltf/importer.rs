@@ -9,6 +9,7 @@ use gltf::json;
 use gltf::json::mesh::{Mode, Semantic};
 use gltf::json::validation::Checked;
 
+use super::meshopt::CompressedView;
 use super::nodes::{node_transform, node_visible};
 use super::{Ctx, MAX_ELEMENTS};
 use crate::import::{ImportError, ImportedMesh, ImportedNode, ImportedScene};
@@ -25,8 +26,13 @@ pub(super) struct Importer<'a> {
     /// The GLB BIN chunk and its byte offset in the file.
     pub(super) bin: Option<(&'a [u8], usize)>,
     /// Loaded buffer data, each cut to its declared `byteLength`; loaded on first use so
-    /// that a missing file no mesh uses does not fail the import.
+    /// that a missing file no mesh uses does not fail the import. Decoded compressed
+    /// buffer views follow the file's buffers, one slot each.
     pub(super) buffers: Vec<Option<Cow<'a, [u8]>>>,
+    /// Each buffer view's meshopt compression record, if it has one.
+    pub(super) compressed: Vec<Option<CompressedView>>,
+    /// Compressed buffer views decoded so far, and their slots in `buffers`.
+    pub(super) decoded_views: Vec<(usize, usize)>,
     /// Vertices of the meshes read so far.
     pub(super) total_vertices: usize,
     /// Triangle-list indices of the meshes read so far.
@@ -42,9 +48,6 @@ enum NormalsState {
     /// The NORMAL accessor at this pointer has non-finite or zero-length normals.
     Bad(String),
 }
-
-/// EXT_meshopt_compression, which riss does not decode (decision 0009).
-pub(super) const MESHOPT: &str = "EXT_meshopt_compression";
 
 /// KHR_draco_mesh_compression, which riss does not decode (decision 0009).
 pub(super) const DRACO: &str = "KHR_draco_mesh_compression";

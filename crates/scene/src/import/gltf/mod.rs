@@ -15,7 +15,9 @@
 //!   explicit stack, so a 100 000-deep chain of nodes cannot overflow the call stack;
 //! - valid glTF 2.0 that the crate is stricter about (accessors without a bufferView,
 //!   extension-only texture images, scenes without nodes, KHR_animation_pointer channels)
-//!   and KHR_mesh_quantization are accepted (`docs/decisions/0009-gltf-leniency.md`).
+//!   and KHR_mesh_quantization are accepted (`docs/decisions/0009-gltf-leniency.md`);
+//! - EXT_meshopt_compression buffer views are decoded (`meshopt`), after the extension's
+//!   rules and a size bound are checked.
 //!
 //! Conventions (see `docs/conventions.md`): glTF is right-handed and Y up like riss, so
 //! nothing is converted. Triangle indices follow the file: primitive 0's triangles first,
@@ -23,7 +25,8 @@
 //! Errors name the file and a JSON pointer such as `/meshes/0/primitives/1/indices`; JSON
 //! syntax errors say `line L column C`, GLB container errors say `byte N`.
 //!
-//! The parts: `container` (GLB), `accessors`, `uris` (buffers and their URIs), `nodes`
+//! The parts: `container` (GLB), `accessors`, `uris` (buffers and their URIs), `meshopt`
+//! (compressed buffer views), `nodes`
 //! (node transforms and visibility) and `importer` (hierarchy and meshes); this module
 //! holds the entry points and the JSON checks.
 
@@ -40,6 +43,7 @@ use crate::panic_message;
 mod accessors;
 mod container;
 mod importer;
+mod meshopt;
 mod nodes;
 mod uris;
 
@@ -151,15 +155,18 @@ fn import_unguarded(
     let root = parse_json(&ctx, container.json, container.json_offset)?;
     check_before_validation(&ctx, &root)?;
     let root = validate(&ctx, root)?;
-    let importer = Importer {
+    let mut importer = Importer {
         buffers: vec![None; root.buffers.len()],
         root,
         ctx,
         base_dir,
         bin: container.bin,
+        compressed: Vec::new(),
+        decoded_views: Vec::new(),
         total_vertices: 0,
         total_indices: 0,
     };
+    importer.compressed = meshopt::compressed_views(&importer)?;
     importer.run()
 }
 
@@ -233,6 +240,8 @@ fn lenient_parse(text: &[u8]) -> Option<json::Root> {
 /// read (only material colours), so image formats that live in extensions do not matter.
 const ACCEPTED_REQUIRED_EXTENSIONS: &[&str] = &[
     "KHR_mesh_quantization",
+    meshopt::EXT_MESHOPT,
+    meshopt::KHR_MESHOPT,
     "KHR_texture_basisu",
     "EXT_texture_webp",
     "MSFT_texture_dds",

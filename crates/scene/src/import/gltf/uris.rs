@@ -7,7 +7,8 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use super::MAX_BUFFER_BYTES;
-use super::importer::{Importer, MESHOPT};
+use super::importer::Importer;
+use super::meshopt::{EXT_MESHOPT, KHR_MESHOPT};
 use crate::import::{ImportError, sandbox};
 
 impl<'a> Importer<'a> {
@@ -47,10 +48,13 @@ impl<'a> Importer<'a> {
                         .to_owned();
                     // Such a buffer is usually the placeholder for data that an extension
                     // decompresses; name it rather than leave the reader guessing.
-                    if self.uses_extension(MESHOPT) {
+                    if let Some(name) = [EXT_MESHOPT, KHR_MESHOPT]
+                        .into_iter()
+                        .find(|name| self.uses_extension(name))
+                    {
                         message.push_str(&format!(
-                            "; it is probably an {MESHOPT} fallback buffer, and riss does not \
-                             decode {MESHOPT}"
+                            "; it is probably a fallback buffer of {name}, which only \
+                             compressed buffer views (with a {name} object) may refer to"
                         ));
                     }
                     return Err(self.ctx.error(pointer, message));
