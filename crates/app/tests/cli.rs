@@ -1004,3 +1004,157 @@ fn render_all_lays_out_the_three_views_at_one_scale_and_aligned() {
         assert!((f.y - s.y).abs() < 1e-6, "{point}: front {f}, side {s}");
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// snap
+
+/// `riss snap` in process: one parsed JSON value per output line.
+fn snap(args: &[&str]) -> Vec<Value> {
+    let mut full = vec!["snap"];
+    full.extend_from_slice(args);
+    let (out, _) = run(&full).unwrap_or_else(|e| panic!("{args:?}: {e}"));
+    out.lines()
+        .map(|line| serde_json::from_str(line).unwrap())
+        .collect()
+}
+
+#[test]
+fn snap_reports_the_vertex_near_a_pixel_with_local_and_world_points() {
+    let (_dir, path) = boxes_fixture();
+    let scene = path.to_str().unwrap();
+    // Where the front view shows the near box's corner (3, 0.5, 0.5), from the same
+    // framing as `riss pick`.
+    let loaded = load_scene(&SceneSource::from_arg(scene)).unwrap().scene;
+    let camera =
+        riss_editor::views::frame_all(ViewKind::Front, loaded.visible_world_aabb(), 400, 300);
+    let viewport = riss_math::Viewport::full(400.0, 300.0);
+    let corner = DVec3::new(3.0, 0.5, 0.5);
+    let at = camera.project_to_pixel(corner, &viewport).unwrap();
+    let (x, y) = (at.x.floor() as i64 + 2, at.y.floor() as i64 - 1);
+    let pixel = format!("--pixel={x},{y}");
+    let lines = snap(&[scene, "--view", "front", "--size", "400x300", &pixel]);
+    assert_eq!(lines.len(), 1);
+    let line = &lines[0];
+    assert_eq!(line["query"]["view"], "front");
+    assert_eq!(line["query"]["pixel"][0], x);
+    let s = &line["snap"];
+    assert_eq!(s["kind"], "vertex", "{line}");
+    assert_eq!(s["node"], "near");
+    assert_eq!(vec3(&s["world"]), corner);
+    assert_eq!(vec3(&s["local"]), corner);
+    assert!(s["triangle"].as_u64().is_some());
+    let d = s["pixel_distance"].as_f64().unwrap();
+    assert!(d > 0.0 && d <= 10.0, "{d}");
+}
+
+#[test]
+fn snap_kinds_tolerance_and_section_change_the_answer() {
+    let (_dir, path) = boxes_fixture();
+    let scene = path.to_str().unwrap();
+    // The centre pixel of a 400x300 front view lies between the boxes: nothing within 10
+    // pixels but with a huge tolerance something is, and a face needs the face kind.
+    let far = snap(&[
+        scene,
+        "--view",
+        "front",
+        "--size",
+        "400x300",
+        "--pixel=200,150",
+    ]);
+    assert!(far[0]["snap"].is_null(), "{}", far[0]);
+    let wide = snap(&[
+        scene,
+        "--view",
+        "front",
+        "--size",
+        "400x300",
+        "--pixel=200,150",
+        "--tolerance",
+        "400",
+    ]);
+    assert!(!wide[0]["snap"].is_null());
+    // Over the far box's face, with only faces: a face snap at distance 0.
+    let face = snap(&[
+        scene,
+        "--view",
+        "front",
+        "--size",
+        "400x300",
+        "--pixel=330,150",
+        "--kinds",
+        "face",
+    ]);
+    assert_eq!(face[0]["snap"]["kind"], "face", "{}", face[0]);
+    assert_eq!(face[0]["snap"]["node"], "far");
+    // A section that cuts everything away: no snap at all.
+    let cut = snap(&[
+        scene,
+        "--view",
+        "front",
+        "--size",
+        "400x300",
+        "--pixel=330,150",
+        "--kinds",
+        "face",
+        "--section",
+        "1",
+    ]);
+    assert!(cut[0]["snap"].is_null());
+}
+
+#[test]
+fn snap_usage_errors_name_the_argument() {
+    let (_dir, path) = boxes_fixture();
+    let scene = path.to_str().unwrap();
+    for (extra, named) in [
+        (vec!["--tolerance", "0"], "--tolerance"),
+        (vec!["--tolerance", "nan"], "--tolerance"),
+        (vec!["--kinds", "vertex,corner"], "corner"),
+        (vec!["--section", "2"], "--section"),
+    ] {
+        let mut args = vec![
+            "snap",
+            scene,
+            "--view",
+            "top",
+            "--size",
+            "100x100",
+            "--pixel=5,5",
+        ];
+        args.extend(extra.iter().copied());
+        let (code, _, stderr) = binary(&args);
+        assert_eq!(code, Some(2), "{extra:?}: {stderr}");
+        assert!(stderr.contains(named), "{extra:?}: {stderr}");
+    }
+    // A pixel outside the view: an error naming it, and nothing printed.
+    let (code, stdout, stderr) = binary(&[
+        "snap",
+        scene,
+        "--view",
+        "top",
+        "--size",
+        "100x100",
+        "--pixel=5,5",
+        "--pixel=100,5",
+    ]);
+    assert_ne!(code, Some(0));
+    assert!(stdout.is_empty(), "{stdout}");
+    assert!(stderr.contains("100"), "{stderr}");
+}
+
+#[test]
+fn snap_on_a_scene_without_geometry_is_null_for_every_pixel() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = write_file(dir.path(), "empty.obj", "# nothing\n");
+    let lines = snap(&[
+        path.to_str().unwrap(),
+        "--view",
+        "top",
+        "--size",
+        "64x64",
+        "--pixel=1,1",
+        "--pixel=32,32",
+    ]);
+    assert_eq!(lines.len(), 2);
+    assert!(lines.iter().all(|l| l["snap"].is_null()));
+}

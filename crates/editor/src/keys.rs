@@ -232,6 +232,8 @@ pub enum Action {
     ResetCursor,
     /// Object / triangle mode.
     ToggleSelectionMode,
+    /// Object snapping on or off.
+    ToggleSnapping,
     /// Maximise the pane under the cursor, or back to four.
     ToggleMaximised,
     /// The pane shows this axis view.
@@ -309,6 +311,11 @@ pub const CONTROLS: &[Control] = &[
         bindings: &[],
     },
     Control {
+        input: "Shift + Tab",
+        does: "Object snapping on / off (the Snap menu chooses the kinds)",
+        bindings: &[(Chord::shift(Key::Tab), Action::ToggleSnapping)],
+    },
+    Control {
         input: "Tab",
         does: "Object / triangle mode (triangles of the active node)",
         bindings: &[(Chord::any(Key::Tab), Action::ToggleSelectionMode)],
@@ -324,8 +331,21 @@ pub const CONTROLS: &[Control] = &[
         ],
     },
     Control {
-        input: "Ctrl (while transforming)",
-        does: "Snap to the grid / angle / scale steps",
+        input: "Ctrl (held)",
+        does: "Inverts object snapping; while transforming, snap to the grid / angle / scale \
+               steps",
+        bindings: &[],
+    },
+    Control {
+        input: "B (while moving)",
+        does: "Pick the base point under the cursor (with snaps); the move then carries it \
+               exactly onto the snapped target, in any view",
+        bindings: &[],
+    },
+    Control {
+        input: "x,y,z  /  @dx,dy,dz (while moving)",
+        does: "Type where the base point (or the node origin) goes, or how far it moves \
+               (world coordinates); Enter confirms",
         bindings: &[],
     },
     Control {

@@ -15,8 +15,9 @@ use riss_scene::persist::{FileStamp, ObjSpace, PersistError};
 
 use crate::Error;
 use crate::files::{
-    AUTOSAVE_INTERVAL, AutosaveSession, LoadJob, LoadPoll, LoadProgress, MeshPrepare, NoPrepare,
-    RecentFiles, export_obj, recovery_offer, save_glb, saves_everything, suggested_save_path,
+    AUTOSAVE_INTERVAL, AutosaveSession, ExportEncoding, LoadJob, LoadPoll, LoadProgress,
+    MeshPrepare, NoPrepare, RecentFiles, export_scene, recovery_offer, save_glb, saves_everything,
+    suggested_save_path,
 };
 use crate::state::{EditorState, MessageLevel};
 
@@ -286,7 +287,7 @@ impl<P: MeshPrepare> Session<P> {
         suggested_save_path(self.file.as_deref())
     }
 
-    /// Where an OBJ export proposes to write.
+    /// Where an export proposes to write (OBJ by default).
     pub fn suggested_export_path(&self) -> PathBuf {
         self.suggested_save_path().with_extension("obj")
     }
@@ -373,10 +374,11 @@ impl<P: MeshPrepare> Session<P> {
         }
     }
 
-    /// Exports the scene as OBJ (world or local coordinates); whether it was written.
-    /// The document stays what it was (an export is a copy).
+    /// Exports the scene as OBJ, STL or PLY by the extension of `path` (world or local
+    /// coordinates; STL and PLY binary); whether it was written. The document stays what
+    /// it was (an export is a copy).
     pub fn export(&self, state: &mut EditorState, path: &Path, space: ObjSpace) -> bool {
-        match export_obj(&state.doc.scene, path, space) {
+        match export_scene(&state.doc.scene, path, space, ExportEncoding::Binary) {
             Ok(()) => {
                 state.message(MessageLevel::Info, format!("Exported {}", path.display()));
                 true

@@ -148,6 +148,9 @@ pub struct TransformTool {
     units_per_pixel: f64,
     typed: String,
     typed_negative: bool,
+    /// The base point of a move (B), world: a snapped target carries it onto the target,
+    /// and typed absolute coordinates place it.
+    base: Option<DVec3>,
     /// The amount of the last [`TransformTool::update`], so that the status bar can
     /// show it without being handed the cursor again.
     last: Cell<Option<Amount>>,
@@ -263,6 +266,7 @@ impl TransformTool {
             units_per_pixel,
             typed: String::new(),
             typed_negative: false,
+            base: None,
             last: Cell::new(None),
         })
     }
@@ -299,6 +303,39 @@ impl TransformTool {
         self.entries.iter().map(|e| e.node).collect()
     }
 
+    /// The base point of a move, if one was picked.
+    pub fn base(&self) -> Option<DVec3> {
+        self.base
+    }
+
+    /// Sets the base point of a move and measures the cursor's motion from `cursor` on.
+    pub fn set_base(&mut self, base: DVec3, cursor: DVec2) {
+        self.base = Some(base);
+        self.start_cursor = cursor;
+    }
+
+    /// What a snapped target or typed absolute coordinates move: the base point, or the
+    /// first node's origin without one.
+    pub fn reference_point(&self) -> DVec3 {
+        self.base.unwrap_or_else(|| {
+            self.entries
+                .first()
+                .map_or(self.pivot_in_world, |e| e.world_from_local.translation)
+        })
+    }
+
+    /// The new transforms for a move that carries the reference point
+    /// ([`TransformTool::reference_point`]) onto `target` (world): the whole 3D difference,
+    /// or only its component along the locked axis. Snapped targets go through here, so
+    /// that a vertex of the moved part lands exactly on the vertex snapped to.
+    pub fn update_to_target(&self, target: DVec3) -> Vec<(NodeId, Transform)> {
+        let mut delta = target - self.reference_point();
+        if let Some(axis) = self.lock.axis() {
+            delta = axis * delta.dot(axis);
+        }
+        self.apply_amount(Amount::Move(delta))
+    }
+
     /// Locks to an axis; asking for the locked axis again frees it (as in Blender).
     pub fn set_lock(&mut self, lock: AxisLock) {
         self.lock = if lock == self.lock {
@@ -311,6 +348,29 @@ impl TransformTool {
     /// Types a character of a numeric value: digits, one `.`, and `-`, which toggles
     /// the sign wherever it is typed. Returns whether the character was taken.
     pub fn type_char(&mut self, c: char) -> bool {
+        // Coordinates (`x,y,z`, `@dx,dy,dz`) for a move: every character is literal.
+        let vector = self.kind == ToolKind::Move && self.typed_is_vector();
+        if self.kind == ToolKind::Move && matches!(c, ',' | '@') && !vector {
+            if c == '@' && (self.typed_negative || !self.typed.is_empty()) {
+                return false;
+            }
+            // The sign typed so far becomes part of the first coordinate.
+            if self.typed_negative {
+                self.typed.insert(0, '-');
+                self.typed_negative = false;
+            }
+            self.typed.push(c);
+            return true;
+        }
+        if vector {
+            let fits = self.typed.len() < 3 * MAX_TYPED + 3;
+            let ok = matches!(c, '0'..='9' | '.' | '-' | ',' | 'e' | 'E' | '+');
+            if ok && fits && !(c == ',' && self.typed.matches(',').count() >= 2) {
+                self.typed.push(c);
+                return true;
+            }
+            return false;
+        }
         match c {
             '-' => {
                 self.typed_negative = !self.typed_negative;
@@ -340,9 +400,39 @@ impl TransformTool {
         format!("{sign}{}", self.typed)
     }
 
+    /// Whether the typed text is coordinates (`x,y,z` or `@dx,dy,dz`).
+    fn typed_is_vector(&self) -> bool {
+        self.typed.contains(',') || self.typed.starts_with('@')
+    }
+
+    /// Typed coordinates, once complete: `x,y,z` (absolute, world) or `@dx,dy,dz`
+    /// (relative, world; Rhino's syntax), as (relative, vector).
+    pub fn typed_vector(&self) -> Option<(bool, DVec3)> {
+        if !self.typed_is_vector() {
+            return None;
+        }
+        let (relative, rest) = match self.typed.strip_prefix('@') {
+            Some(rest) => (true, rest),
+            None => (false, self.typed.as_str()),
+        };
+        let parts: Vec<f64> = rest
+            .split(',')
+            .map(|p| p.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .ok()?;
+        let [x, y, z] = parts[..] else {
+            return None;
+        };
+        let v = DVec3::new(x, y, z);
+        v.is_finite().then_some((relative, v))
+    }
+
     /// The typed value, once it is a number (`-` alone or `.` alone is not yet).
     /// Units for a move, degrees for a rotation, the factor for a scale.
     pub fn typed_value(&self) -> Option<f64> {
+        if self.typed_is_vector() {
+            return None;
+        }
         let value: f64 = self.typed.parse().ok()?;
         Some(if self.typed_negative { -value } else { value })
     }
@@ -357,6 +447,16 @@ impl TransformTool {
     /// snapped: it is what the user asked for), else from the cursor, snapped.
     fn amount(&self, cursor: DVec2, snap: Option<Snap>) -> Amount {
         let axis = self.lock.axis();
+        if self.kind == ToolKind::Move
+            && let Some((relative, v)) = self.typed_vector()
+        {
+            let delta = if relative {
+                v
+            } else {
+                v - self.reference_point()
+            };
+            return Amount::Move(delta);
+        }
         if let Some(v) = self.typed_value() {
             return match self.kind {
                 ToolKind::Move => Amount::Move(axis.unwrap_or(self.screen_right) * v),
@@ -441,7 +541,15 @@ impl TransformTool {
     /// A node whose result would not be finite keeps its original transform, so the
     /// scene never refuses an update.
     pub fn update(&self, cursor: DVec2, snap: Option<Snap>) -> Vec<(NodeId, Transform)> {
-        let amount = self.amount(cursor, snap);
+        self.apply_amount(self.amount(cursor, snap))
+    }
+
+    /// Whether typed input decides the amount (the cursor and snaps then do not).
+    pub fn is_typed(&self) -> bool {
+        self.typed_value().is_some() || self.typed_vector().is_some()
+    }
+
+    fn apply_amount(&self, amount: Amount) -> Vec<(NodeId, Transform)> {
         self.last.set(Some(amount));
         self.entries
             .iter()
@@ -534,7 +642,7 @@ impl TransformTool {
     /// "Rotate Z -90.0°", "Scale 2.000". It shows the typed value if there is one, else
     /// the last update's amount.
     pub fn status_text(&self) -> String {
-        let amount = if self.typed_value().is_some() {
+        let amount = if self.is_typed() {
             self.amount(self.start_cursor, None)
         } else {
             self.last.get().unwrap_or(match self.kind {

@@ -23,10 +23,12 @@ const PANE_SIZE: DVec2 = DVec2::new(800.0, 600.0);
 const ALT: Modifiers = Modifiers::ALT;
 const CTRL_SHIFT: Modifiers = Modifiers::CTRL_SHIFT;
 
-/// The editor on the default scene, every pane laid out at 800 x 600.
+/// The editor on the default scene, every pane laid out at 800 x 600, object snapping off
+/// (these tests drive free and step-snapped moves; tests/snapping.rs has object snaps).
 fn editor() -> EditorState {
     let scene = load_scene(&SceneSource::Default).unwrap().scene;
     let mut state = EditorState::new(scene);
+    state.snapping.enabled = false;
     for pane in 0..4 {
         state.set_pane_size(pane, PANE_SIZE);
     }
@@ -1710,7 +1712,8 @@ fn hovering_another_pane_does_not_drive_a_tool_and_hover_sees_the_moved_part() {
     state.hover(2, start + DVec2::new(40.0, 0.0));
     let moved = *state.doc.scene.node(arm).unwrap().local_transform();
     assert_ne!(moved, before);
-    // Pane 0's pixels are another coordinate system: the tool stays where it was.
+    // Pane 0's pixels are another coordinate system: without an object snap there, the
+    // tool stays where it was.
     state.hover(0, DVec2::new(5.0, 5.0));
     assert_eq!(*state.doc.scene.node(arm).unwrap().local_transform(), moved);
     // Back in the tool's pane the hover pick sees the arm where it is now (its centre

@@ -116,3 +116,42 @@ fn cwbvh_depth(bvh: &CwBvh) -> u32 {
     }
     max_depth
 }
+
+/// Calls `visit` with every primitive slot (an index into `primitive_indices`) of the
+/// leaves of `bvh` whose boxes pass `keep`, descending only into boxes that pass it: the
+/// region queries (snapping) on obvhs's CwBvh, whose own traversals test rays only.
+pub(crate) fn traverse_boxes(
+    bvh: &CwBvh,
+    mut keep: impl FnMut(&BvhAabb) -> bool,
+    mut visit: impl FnMut(usize),
+) {
+    use glam::UVec2;
+    use obvhs::cwbvh::node::extract_byte64;
+    if bvh.nodes.is_empty() {
+        return;
+    }
+    // The root's own box first: obvhs's traversal starts inside it.
+    if !keep(&bvh.nodes[0].aabb()) {
+        return;
+    }
+    let mut state = bvh.new_traversal(Vec3A::X);
+    let mut node;
+    obvhs::traverse!(
+        bvh,
+        node,
+        state,
+        {
+            let (child_bits8, bit_index8) = node.get_child_and_index_bits(state.oct_inv4);
+            let mut mask = 0u32;
+            for child in 0..8 {
+                if !node.is_child_empty(child) && keep(&node.child_aabb(child)) {
+                    mask |= extract_byte64(child_bits8, child) << extract_byte64(bit_index8, child);
+                }
+            }
+            mask
+        },
+        {
+            visit(state.primitive_id as usize);
+        }
+    );
+}

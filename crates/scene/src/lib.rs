@@ -9,6 +9,8 @@
 //! - A top-level BVH over the nodes' world boxes lets a pick test few nodes.
 //! - [`Scene::pick`] / [`Scene::pick_all`] move the world ray into each candidate node's
 //!   local frame and report the hit in local and world coordinates ([`Hit`]).
+//! - [`Scene::snap`] finds object snaps (vertices, midpoints, edges, faces, origins, ...)
+//!   near the cursor of a view through both BVH levels ([`snap`]).
 //! - Importers for OBJ, glTF, STL and PLY ([`import`]), triangle selection
 //!   ([`selection`]), and saving: glTF/GLB scene files, OBJ, STL and PLY export,
 //!   crash-safe writes and autosave
@@ -22,6 +24,7 @@ pub mod persist;
 mod pick;
 mod scene;
 pub mod selection;
+pub mod snap;
 mod transform;
 
 pub use mesh::{Mesh, compute_vertex_normals};

@@ -183,6 +183,11 @@ impl Mesh {
         self.positions[index as usize]
     }
 
+    /// The mesh's BVH (none for very small meshes, or when it could not be built safely).
+    pub(crate) fn bvh(&self) -> Option<&CwBvh> {
+        self.bvh.as_ref()
+    }
+
     /// The corners of triangle `triangle` in f64.
     pub fn triangle_vertices(&self, triangle: usize) -> [DVec3; 3] {
         let [a, b, c] = self.triangles[triangle];

@@ -288,7 +288,7 @@ impl Scene {
         });
     }
 
-    fn node_mesh<'a>(&'a self, node: &Node) -> Option<(&'a Mesh, glam::DAffine3)> {
+    pub(crate) fn node_mesh<'a>(&'a self, node: &Node) -> Option<(&'a Mesh, glam::DAffine3)> {
         let mesh = self.mesh(node.mesh()?)?;
         Some((mesh, node.local_from_world()?))
     }

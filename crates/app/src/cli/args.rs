@@ -21,6 +21,8 @@ Subcommands (`riss [FILE]` without one opens the editor window):
       convert between .obj, .gltf, .glb, .stl and .ply by the extensions
   riss render SCENE --out FILE.png [--view all|top|front|side|persp] [--size WxH] [--mode shaded|wireframe|xray]
       the starting views headless to a PNG (all: front, side / top, persp)
+  riss snap SCENE --view VIEW --size WxH --pixel=X,Y [--pixel=...]... [--tolerance PX] [--kinds vertex,midpoint,...] [--section DEPTH]
+      one JSON line per pixel: the object snap nearest it (kind, node, world and local point)
   riss help [SUBCOMMAND]
 SCENE is an .obj, .gltf, .glb or .stl file; '-' or 'default' is the built-in default scene.
 ";
@@ -46,7 +48,7 @@ fn existing_file(text: &str) -> Result<PathBuf, String> {
         Ok(path)
     } else {
         Err(format!(
-            "no such file, and no subcommand {text:?} (subcommands: info, pick, convert, render)"
+            "no such file, and no subcommand {text:?} (subcommands: info, pick, convert, render, snap)"
         ))
     }
 }
@@ -62,6 +64,74 @@ pub enum Command {
     Convert(ConvertArgs),
     /// Render the starting views headless to a PNG.
     Render(RenderArgs),
+    /// Object snaps at view pixels; one JSON line per pixel.
+    Snap(SnapArgs),
+}
+
+/// Arguments of `riss snap`.
+#[derive(Debug, Clone, Args)]
+pub struct SnapArgs {
+    /// Scene file (.obj, .gltf, .glb, .stl, .ply); '-' or 'default' for the default scene.
+    pub scene: String,
+    /// The view: top, bottom, front, back, side, left or persp (framed as `riss pick`).
+    #[arg(long, value_name = "VIEW")]
+    pub view: ViewKind,
+    /// The viewport size, e.g. 800x600.
+    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    pub size: SizeArg,
+    /// A pixel of the view (column, row from the top left); the snap nearest its centre.
+    #[arg(
+        long = "pixel",
+        value_name = "X,Y",
+        value_parser = parse_pixel,
+        allow_hyphen_values = true,
+        required = true
+    )]
+    pub pixels: Vec<PixelArg>,
+    /// How far from the pixel a snap may be, in pixels (a positive number).
+    #[arg(long, value_name = "PX", default_value = "10", value_parser = parse_tolerance, allow_hyphen_values = true)]
+    pub tolerance: f64,
+    /// The kinds to snap to, comma-separated: vertex, midpoint, edge, centre, face,
+    /// origin, box, cursor, grid, intersection, perpendicular (default: vertex,
+    /// midpoint, centre, origin, intersection).
+    #[arg(long, value_name = "KINDS", value_parser = parse_snap_kinds)]
+    pub kinds: Option<riss_scene::snap::SnapKinds>,
+    /// A section: the fraction (0 to 1) of the scene's depth cut away along the view
+    /// direction, as the editor's section slider.
+    #[arg(long, value_name = "DEPTH", value_parser = parse_section, allow_hyphen_values = true)]
+    pub section: Option<f64>,
+    /// Orthographic views: snap only to points on visible surfaces.
+    #[arg(long)]
+    pub visible_only: bool,
+    /// The grid spacing of `grid` snaps (world units, on the view plane through the
+    /// origin).
+    #[arg(long, value_name = "STEP", default_value = "1", value_parser = parse_tolerance)]
+    pub grid: f64,
+}
+
+/// A positive finite number (tolerance, grid step).
+pub fn parse_tolerance(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("{text:?} is not a positive number")),
+    }
+}
+
+/// A section depth in [0, 1].
+pub fn parse_section(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if (0.0..=1.0).contains(&v) => Ok(v),
+        _ => Err(format!("{text:?} is not a number from 0 to 1")),
+    }
+}
+
+/// A comma-separated list of snap kinds (at least one).
+pub fn parse_snap_kinds(text: &str) -> Result<riss_scene::snap::SnapKinds, String> {
+    let kinds = riss_scene::snap::SnapKinds::parse(text)?;
+    if kinds.is_empty() {
+        return Err("no snap kind given".to_owned());
+    }
+    Ok(kinds)
 }
 
 /// Arguments of `riss info`.

@@ -3,13 +3,11 @@
 
 use std::io::Write;
 
-use riss_scene::persist::ply::{PlyEncoding, export_ply};
-use riss_scene::persist::stl::{StlEncoding, export_stl};
-use riss_scene::persist::{ObjSpace, PersistError, obj::export_obj, save_scene};
+use riss_editor::files::{ExportEncoding, SceneSource, export_scene, load_scene};
+use riss_scene::persist::{ObjSpace, save_scene};
 
 use super::args::ConvertArgs;
 use crate::Error;
-use riss_editor::files::{SceneSource, load_scene};
 /// Runs `riss convert`: reads, writes, and reports what was written to `out`; import
 /// warnings go to `err`.
 pub fn convert(args: &ConvertArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Error> {
@@ -34,23 +32,6 @@ pub fn convert(args: &ConvertArgs, out: &mut dyn Write, err: &mut dyn Write) -> 
         ));
     }
     match extension.as_deref() {
-        Some("obj") => export_obj(scene, &args.output, space)?,
-        Some("stl") => {
-            let encoding = if args.ascii {
-                StlEncoding::Ascii
-            } else {
-                StlEncoding::Binary
-            };
-            export_stl(scene, &args.output, space, encoding)?;
-        }
-        Some("ply") => {
-            let encoding = if args.ascii {
-                PlyEncoding::Ascii
-            } else {
-                PlyEncoding::BinaryLittleEndian
-            };
-            export_ply(scene, &args.output, space, encoding)?;
-        }
         Some("glb") | Some("gltf") => {
             if args.local {
                 return Err(Error::ConvertOption(
@@ -60,10 +41,12 @@ pub fn convert(args: &ConvertArgs, out: &mut dyn Write, err: &mut dyn Write) -> 
             save_scene(scene, &args.output, None)?;
         }
         _ => {
-            return Err(PersistError::UnsupportedFormat {
-                path: args.output.clone(),
-            }
-            .into());
+            let encoding = if args.ascii {
+                ExportEncoding::Ascii
+            } else {
+                ExportEncoding::Binary
+            };
+            export_scene(scene, &args.output, space, encoding)?;
         }
     }
     let stats = scene.stats();

@@ -6,7 +6,12 @@
 //! riss pick SCENE --view top|front|side|persp --size WxH --pixel=X,Y [--pixel=...]... [--all]
 //! riss pick SCENE --view VIEW --size WxH --pixel=X,Y [--pixel=...]... --gpu
 //! riss render SCENE --out FILE.png [--view all|VIEW] [--size WxH] [--mode shaded|wireframe|xray]
+//! riss snap SCENE --view VIEW --size WxH --pixel=X,Y [--pixel=...]... [--tolerance PX] [--kinds K,...] [--section DEPTH]
 //! ```
+//!
+//! `snap` prints, per pixel, `{"query": {..as pick..}, "snap": null | {"kind": "vertex",
+//! "node": "path", "triangle": 7, "world": [..], "local": [..], "pixel": [x, y],
+//! "pixel_distance": d}}` ([`snap`]).
 //!
 //! `riss render` and `pick --gpu` are in [`render`] (`--gpu` in [`gpu_pick_hits`]). With `--gpu`, pixel
 //! queries are answered from the select buffer of one render of the view (id buffer and
@@ -43,19 +48,21 @@ mod convert;
 mod info;
 mod pick;
 mod render;
+mod snap;
 
 use std::ffi::OsString;
 use std::io::Write;
 
 pub use args::{
     Cli, Command, ConvertArgs, InfoArgs, ModeArg, PickArgs, PixelArg, QueryRef, RenderArgs,
-    SUBCOMMAND_HINT, ShadingArg, SizeArg, ViewChoice, parse, parse_pixel, parse_ray, parse_size,
-    parse_view_choice,
+    SUBCOMMAND_HINT, ShadingArg, SizeArg, SnapArgs, ViewChoice, parse, parse_pixel, parse_ray,
+    parse_size, parse_view_choice,
 };
 pub use convert::convert;
 pub use info::{info, info_loaded};
 pub use pick::{pick, pick_loaded};
 pub use render::{gpu_hit, gpu_pick_hits, layout, render, render_pick_view, write_png_atomically};
+pub use snap::snap;
 
 use crate::Error;
 use riss_editor::files::LoadedScene;
@@ -77,6 +84,7 @@ pub fn run(cli: &Cli, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Er
         Some(Command::Pick(args)) => pick(args, out, err),
         Some(Command::Convert(args)) => convert(args, out, err),
         Some(Command::Render(args)) => render(args, out, err),
+        Some(Command::Snap(args)) => snap(args, out, err),
     }
 }
 

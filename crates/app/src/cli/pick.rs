@@ -4,23 +4,24 @@ use std::io::Write;
 
 use glam::{DVec2, DVec3};
 use riss_editor::files::{SceneSource, load_scene};
+use riss_editor::views::ViewKind;
 use riss_editor::views::frame_all;
-use riss_math::{DepthRange, Ray, Viewport};
+use riss_math::{Camera, DepthRange, Ray, Viewport};
 use riss_scene::{Hit, PickOptions, Scene};
 use serde::Serialize;
 
-use super::args::{PickArgs, QueryRef};
+use super::args::{PickArgs, PixelArg, QueryRef, SizeArg};
 use super::warn_all;
 use crate::Error;
 
 #[derive(Serialize)]
-struct RayJson {
+pub(super) struct RayJson {
     origin: [f64; 3],
     direction: [f64; 3],
 }
 
 #[derive(Serialize)]
-struct QueryJson {
+pub(super) struct QueryJson {
     ray: RayJson,
     #[serde(skip_serializing_if = "Option::is_none")]
     view: Option<&'static str>,
@@ -46,7 +47,7 @@ struct HitJson {
 }
 
 /// The components of a vector for output, with -0 written as 0.
-fn components(v: DVec3) -> [f64; 3] {
+pub(super) fn components(v: DVec3) -> [f64; 3] {
     (v + DVec3::ZERO).to_array()
 }
 
@@ -117,40 +118,56 @@ fn build_queries(args: &PickArgs, scene: &Scene) -> Result<Vec<(Ray, QueryJson)>
                         "--pixel needs --view and --size\n",
                     )));
                 };
-                if !(0..i64::from(size.width)).contains(&pixel.x)
-                    || !(0..i64::from(size.height)).contains(&pixel.y)
-                {
-                    return Err(Error::PixelOutside {
-                        x: pixel.x,
-                        y: pixel.y,
-                        width: size.width,
-                        height: size.height,
-                    });
-                }
-                let camera_error = |source| Error::Camera {
-                    view,
-                    x: pixel.x,
-                    y: pixel.y,
-                    source,
-                };
-                let viewport = Viewport::full(f64::from(size.width), f64::from(size.height));
-                let aspect = viewport.aspect().map_err(camera_error)?;
-                let clip_from_world = camera
-                    .clip_from_world(aspect, DepthRange::ZeroToOne)
-                    .map_err(camera_error)?;
-                let centre = DVec2::new(pixel.x as f64 + 0.5, pixel.y as f64 + 0.5);
-                let ray = camera.pick_ray(&viewport, centre).map_err(camera_error)?;
-                let json = QueryJson {
-                    ray: ray_json(&ray),
-                    view: Some(view.name()),
-                    size: Some([size.width, size.height]),
-                    pixel: Some([pixel.x, pixel.y]),
-                    clip_from_world: Some(clip_from_world.to_cols_array()),
-                };
+                let (ray, json, _) = pixel_query(view, size, &camera, pixel)?;
                 Ok((ray, json))
             }
         })
         .collect()
+}
+
+/// The ray through the centre of a pixel of a view's starting camera, the query as
+/// `riss pick` prints it, and the pixel's centre; a pixel outside the view is an error
+/// naming it.
+pub(super) fn pixel_query(
+    view: ViewKind,
+    size: SizeArg,
+    camera: &Camera,
+    pixel: PixelArg,
+) -> Result<(Ray, QueryJson, DVec2), Error> {
+    if !(0..i64::from(size.width)).contains(&pixel.x)
+        || !(0..i64::from(size.height)).contains(&pixel.y)
+    {
+        return Err(Error::PixelOutside {
+            x: pixel.x,
+            y: pixel.y,
+            width: size.width,
+            height: size.height,
+        });
+    }
+    let camera_error = |source| Error::Camera {
+        view,
+        x: pixel.x,
+        y: pixel.y,
+        source,
+    };
+    let viewport = Viewport::full(f64::from(size.width), f64::from(size.height));
+    let aspect = viewport.aspect().map_err(camera_error)?;
+    let clip_from_world = camera
+        .clip_from_world(aspect, DepthRange::ZeroToOne)
+        .map_err(camera_error)?;
+    let centre = DVec2::new(pixel.x as f64 + 0.5, pixel.y as f64 + 0.5);
+    let ray = camera.pick_ray(&viewport, centre).map_err(camera_error)?;
+    let json = QueryJson {
+        ray: RayJson {
+            origin: components(ray.origin()),
+            direction: components(ray.direction()),
+        },
+        view: Some(view.name()),
+        size: Some([size.width, size.height]),
+        pixel: Some([pixel.x, pixel.y]),
+        clip_from_world: Some(clip_from_world.to_cols_array()),
+    };
+    Ok((ray, json, centre))
 }
 
 /// `riss pick`: one JSON line per query, in order. Import warnings go to `err`.

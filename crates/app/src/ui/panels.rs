@@ -438,7 +438,9 @@ pub fn status_text(state: &EditorState) -> Vec<String> {
     } else if state.measuring {
         parts.push("Measuring".to_owned());
     }
-    if let Some(hover) = &state.hover {
+    if let Some(snap) = state.snap_status() {
+        parts.push(snap);
+    } else if let Some(hover) = &state.hover {
         parts.push(format!(
             "{}: world {} (view plane)",
             state.panes[hover.pane].view.kind.name(),

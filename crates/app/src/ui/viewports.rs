@@ -367,9 +367,7 @@ fn handle_pointer(
 ) {
     let mods = modifiers(ui);
     let pixel_of = |p: egui::Pos2| to_dvec(p, origin);
-    if state.tool_active() {
-        state.set_snapping(mods.ctrl);
-    }
+    state.set_ctrl_held(mods.ctrl);
 
     // Zoom to the cursor with the wheel.
     if response.hovered() {
@@ -478,6 +476,54 @@ fn screen_of(state: &EditorState, index: usize, world: DVec3) -> Option<DVec2> {
     (projected.z >= 0.0 && projected.z <= 1.0).then(|| projected.truncate())
 }
 
+/// A snap marker: a square for vertices and box points, a triangle for midpoints, a
+/// circle for centres and origins, an X for intersections, a right angle for
+/// perpendiculars, an hourglass for edges, a diamond for faces, a plus for the grid and
+/// the 3D cursor (after the shapes CAD users know).
+fn draw_snap_marker(
+    painter: &egui::Painter,
+    p: egui::Pos2,
+    kind: riss_scene::snap::SnapKind,
+    stroke: egui::Stroke,
+) {
+    use riss_scene::snap::SnapKind as K;
+    let r = 6.0;
+    let at = |x: f32, y: f32| p + egui::vec2(x, y);
+    let poly = |points: Vec<egui::Pos2>| {
+        painter.add(egui::Shape::closed_line(points, stroke));
+    };
+    match kind {
+        K::Vertex | K::Box => {
+            painter.rect_stroke(
+                egui::Rect::from_center_size(p, egui::vec2(2.0 * r, 2.0 * r)),
+                0.0,
+                stroke,
+                egui::StrokeKind::Middle,
+            );
+        }
+        K::Midpoint => poly(vec![at(0.0, -r), at(r, r * 0.8), at(-r, r * 0.8)]),
+        K::Centre | K::Origin => {
+            painter.circle_stroke(p, r, stroke);
+        }
+        K::Intersection => {
+            painter.line_segment([at(-r, -r), at(r, r)], stroke);
+            painter.line_segment([at(-r, r), at(r, -r)], stroke);
+        }
+        K::Perpendicular => {
+            painter.line_segment([at(-r, -r), at(-r, r)], stroke);
+            painter.line_segment([at(-r, r), at(r, r)], stroke);
+            painter.line_segment([at(-r, 0.0), at(0.0, 0.0)], stroke);
+            painter.line_segment([at(0.0, 0.0), at(0.0, r)], stroke);
+        }
+        K::Edge => poly(vec![at(-r, -r), at(r, -r), at(-r, r), at(r, r)]),
+        K::Face => poly(vec![at(0.0, -r), at(r, 0.0), at(0.0, r), at(-r, 0.0)]),
+        K::Grid | K::Cursor => {
+            painter.line_segment([at(-r, 0.0), at(r, 0.0)], stroke);
+            painter.line_segment([at(0.0, -r), at(0.0, r)], stroke);
+        }
+    }
+}
+
 fn overlays(
     ui: &egui::Ui,
     state: &EditorState,
@@ -535,6 +581,38 @@ fn overlays(
                 yellow,
             );
         }
+    }
+    // The object snap: a marker shaped after its kind and a label in the pane whose
+    // cursor found it, and the same 3D point as a small cross in the other views.
+    if let Some(marker) = state.snap_marker()
+        && let Some(p) = screen_of(state, index, marker.snap.world)
+    {
+        let p = to_screen(p);
+        let green = egui::Color32::from_rgb(80, 230, 120);
+        let stroke = egui::Stroke::new(1.5, green);
+        if marker.pane == index {
+            draw_snap_marker(&painter, p, marker.snap.kind, stroke);
+            painter.text(
+                p + egui::vec2(9.0, -9.0),
+                egui::Align2::LEFT_BOTTOM,
+                marker.snap.kind.name(),
+                egui::FontId::proportional(12.0),
+                green,
+            );
+        } else {
+            let d = 4.0;
+            painter.line_segment([p + egui::vec2(-d, -d), p + egui::vec2(d, d)], stroke);
+            painter.line_segment([p + egui::vec2(-d, d), p + egui::vec2(d, -d)], stroke);
+        }
+    }
+    // The base point of a move.
+    if let Some(base) = state.base_point()
+        && let Some(p) = screen_of(state, index, base)
+    {
+        let p = to_screen(p);
+        let orange = egui::Color32::from_rgb(250, 150, 50);
+        painter.circle_stroke(p, 5.0, egui::Stroke::new(1.5, orange));
+        painter.circle_filled(p, 1.5, orange);
     }
     // The pivot of a transform in progress.
     if let Some((pane, pivot)) = state.tool_pivot()

@@ -18,8 +18,8 @@ pub use load::{
 };
 pub use recent::{MAX_RECENT_FILES, RecentFiles};
 pub use save::{
-    AUTOSAVE_INTERVAL, AutosaveSession, export_obj, recovery_offer, save_glb, saves_everything,
-    suggested_save_path,
+    AUTOSAVE_INTERVAL, AutosaveSession, EXPORT_FORMATS, ExportEncoding, export_path, export_scene,
+    recovery_offer, save_glb, saves_everything, suggested_save_path,
 };
 pub use settings::{
     DEFAULT_VIEW_KINDS, EditorSettings, MAX_INSPECTOR_PRECISION, SettingsError, ViewSettings,

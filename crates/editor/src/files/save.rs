@@ -12,8 +12,8 @@ use riss_scene::persist::{FileStamp, ObjSpace, PersistError};
 use crate::Error;
 
 /// Saves the document as glTF (`.glb`, or `.gltf` with the buffer embedded), the formats
-/// that keep everything (hierarchy, names, exact transforms); OBJ goes through
-/// [`export_obj`].
+/// that keep everything (hierarchy, names, exact transforms); OBJ, STL and PLY go
+/// through [`export_scene`].
 ///
 /// `expected_stamp` is the file as it was opened or last saved: if the file on disk
 /// differs, nothing is written and the error is [`PersistError::ChangedOnDisk`], unless
@@ -39,11 +39,77 @@ pub fn save_glb(
     Ok(riss_scene::persist::save_scene(scene, path, expected)?)
 }
 
-/// Exports the scene as OBJ with an MTL beside it, crash-safely, in world or local
-/// coordinates. An export replaces the target without the changed-on-disk check (the
-/// file dialog asked already).
-pub fn export_obj(scene: &Scene, path: &Path, space: ObjSpace) -> Result<(), Error> {
-    Ok(riss_scene::persist::obj::export_obj(scene, path, space)?)
+/// The encoding of an STL or PLY export.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ExportEncoding {
+    /// Binary STL, little-endian binary PLY: what tools expect and the smallest.
+    #[default]
+    Binary,
+    /// ASCII STL or PLY text.
+    Ascii,
+}
+
+/// Exports the scene in the format its extension names (`.obj` with an MTL beside it,
+/// `.stl`, `.ply`), crash-safely, in world or local coordinates; `encoding` applies to STL
+/// and PLY. An export replaces the target without the changed-on-disk check (the file
+/// dialog asked already). Any other extension is [`PersistError::UnsupportedFormat`]: the
+/// formats that keep the hierarchy (`.glb`, `.gltf`) are saved, not exported.
+pub fn export_scene(
+    scene: &Scene,
+    path: &Path,
+    space: ObjSpace,
+    encoding: ExportEncoding,
+) -> Result<(), Error> {
+    use riss_scene::persist::ply::{PlyEncoding, export_ply};
+    use riss_scene::persist::stl::{StlEncoding, export_stl};
+    let extension = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    let ascii = encoding == ExportEncoding::Ascii;
+    match extension.as_deref() {
+        Some("obj") => riss_scene::persist::obj::export_obj(scene, path, space)?,
+        Some("stl") => {
+            let encoding = if ascii {
+                StlEncoding::Ascii
+            } else {
+                StlEncoding::Binary
+            };
+            export_stl(scene, path, space, encoding)?;
+        }
+        Some("ply") => {
+            let encoding = if ascii {
+                PlyEncoding::Ascii
+            } else {
+                PlyEncoding::BinaryLittleEndian
+            };
+            export_ply(scene, path, space, encoding)?;
+        }
+        _ => {
+            return Err(PersistError::UnsupportedFormat {
+                path: path.to_path_buf(),
+            }
+            .into());
+        }
+    }
+    Ok(())
+}
+
+/// The extensions [`export_scene`] writes, for file dialogs: (label, extensions).
+pub const EXPORT_FORMATS: &[(&str, &[&str])] = &[
+    ("Wavefront OBJ", &["obj"]),
+    ("STL (binary)", &["stl"]),
+    ("PLY (binary)", &["ply"]),
+];
+
+/// The path an export writes: the one given, or with `.obj` when it has no extension
+/// (a file dialog that was given no extension).
+pub fn export_path(chosen: &Path) -> PathBuf {
+    if chosen.extension().is_none() {
+        chosen.with_extension("obj")
+    } else {
+        chosen.to_path_buf()
+    }
 }
 
 /// Where "save" proposes to write: a `.glb`/`.gltf` document saves in place; any other
@@ -193,9 +259,48 @@ mod tests {
     fn export_obj_writes_a_file_that_loads() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("out.obj");
-        export_obj(&scene(), &path, ObjSpace::World).unwrap();
+        export_scene(&scene(), &path, ObjSpace::World, ExportEncoding::Binary).unwrap();
         let document = LoadJob::start(path).wait().unwrap();
         assert_eq!(document.scene.stats().stored_triangles, 3);
+    }
+
+    #[test]
+    fn export_writes_the_format_its_extension_names() {
+        let dir = tempfile::tempdir().unwrap();
+        for (name, encoding, magic) in [
+            ("out.stl", ExportEncoding::Binary, None),
+            ("out_text.stl", ExportEncoding::Ascii, Some(&b"solid"[..])),
+            (
+                "out.PLY",
+                ExportEncoding::Binary,
+                Some(&b"ply\nformat binary_little_endian"[..]),
+            ),
+            (
+                "out_text.ply",
+                ExportEncoding::Ascii,
+                Some(&b"ply\nformat ascii"[..]),
+            ),
+        ] {
+            let path = dir.path().join(name);
+            export_scene(&scene(), &path, ObjSpace::Local, encoding).unwrap();
+            let bytes = std::fs::read(&path).unwrap();
+            if let Some(magic) = magic {
+                assert!(bytes.starts_with(magic), "{name}");
+            } else {
+                // Binary STL: 80-byte header, count, 50 bytes per triangle.
+                assert_eq!(bytes.len(), 84 + 50 * 3, "{name}");
+            }
+            let document = LoadJob::start(path).wait().unwrap();
+            assert_eq!(document.scene.stats().stored_triangles, 3, "{name}");
+        }
+        let refused = dir.path().join("out.glb");
+        let error = export_scene(&scene(), &refused, ObjSpace::World, ExportEncoding::Binary)
+            .unwrap_err()
+            .to_string();
+        assert!(error.contains("out.glb"), "{error}");
+        assert!(!refused.exists());
+        assert_eq!(export_path(Path::new("a/b")), Path::new("a/b.obj"));
+        assert_eq!(export_path(Path::new("a/b.stl")), Path::new("a/b.stl"));
     }
 
     #[test]

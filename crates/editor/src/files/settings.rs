@@ -105,6 +105,15 @@ pub struct EditorSettings {
     pub grid_snap: f64,
     /// Rotation snap step in degrees, in (0, 180].
     pub angle_snap_degrees: f64,
+    /// Object snapping's master switch.
+    pub object_snap: bool,
+    /// The object snap kinds, by name (`vertex`, `midpoint`, ...; unknown names are
+    /// dropped when read).
+    pub snap_kinds: Vec<String>,
+    /// The object snap tolerance in points, in [1, 100].
+    pub snap_tolerance: f64,
+    /// Whether orthographic panes snap only to visible surfaces.
+    pub snap_visible_only: bool,
     /// Where the vertical split between the left and right panes lies, as a fraction of
     /// the width in [0.1, 0.9].
     pub split_x: f32,
@@ -126,6 +135,13 @@ impl Default for EditorSettings {
             linked_views: true,
             grid_snap: 1.0,
             angle_snap_degrees: 15.0,
+            object_snap: true,
+            snap_kinds: riss_scene::snap::SnapKinds::default_set()
+                .iter()
+                .map(|k| k.name().to_owned())
+                .collect(),
+            snap_tolerance: riss_scene::snap::DEFAULT_SNAP_TOLERANCE,
+            snap_visible_only: false,
             split_x: 0.5,
             split_y: 0.5,
             maximised: None,
@@ -143,6 +159,19 @@ pub enum SettingsError {
 }
 
 impl EditorSettings {
+    /// The object snap kinds the settings name.
+    pub fn snap_kind_set(&self) -> riss_scene::snap::SnapKinds {
+        self.snap_kinds
+            .iter()
+            .filter_map(|name| riss_scene::snap::SnapKind::from_name(name))
+            .collect()
+    }
+
+    /// Stores a set of object snap kinds by name.
+    pub fn set_snap_kinds(&mut self, kinds: riss_scene::snap::SnapKinds) {
+        self.snap_kinds = kinds.iter().map(|k| k.name().to_owned()).collect();
+    }
+
     /// The settings as JSON (out-of-range values clamped first, so it always reads back).
     pub fn to_json(&self) -> String {
         let mut clean = self.clone();
@@ -177,6 +206,13 @@ impl EditorSettings {
             } else {
                 defaults.angle_snap_degrees
             };
+        self.snap_tolerance = if self.snap_tolerance.is_finite() {
+            self.snap_tolerance.clamp(1.0, 100.0)
+        } else {
+            defaults.snap_tolerance
+        };
+        self.snap_kinds
+            .retain(|name| riss_scene::snap::SnapKind::from_name(name).is_some());
         let split = |value: f32, default: f32| {
             if value.is_finite() {
                 value.clamp(0.1, 0.9)

@@ -24,6 +24,14 @@ impl EditorState {
                 _ => {}
             }
         }
+        if self.tool.is_some() && key == Key::Letter('b') {
+            let (at_pane, point) = match (&self.hover, &self.tool) {
+                (Some(h), _) => (h.pane, h.point),
+                (None, Some(t)) => (t.pane, t.last_cursor),
+                (None, None) => return false,
+            };
+            return self.pick_base_point(at_pane, point);
+        }
         if let Some(active) = &mut self.tool {
             let handled = match key {
                 Key::Letter(axis @ ('x' | 'y' | 'z')) => {
@@ -97,6 +105,7 @@ impl EditorState {
             }
             Action::FrameAll => self.frame_all(pane),
             Action::ToggleSelectionMode => self.toggle_mode(),
+            Action::ToggleSnapping => self.toggle_object_snapping(),
             Action::ToggleMaximised => self.toggle_maximised(pane),
             Action::View(kind) => self.set_view_kind(pane, kind),
             Action::FlipView => {
@@ -113,6 +122,20 @@ impl EditorState {
             }
             Action::Open | Action::Save | Action::SaveAs | Action::Quit => return false,
         }
+        true
+    }
+
+    /// Text typed while a transform runs that has no key of its own (`,` and `@` of
+    /// typed coordinates). Returns whether it was taken.
+    pub fn type_text(&mut self, c: char) -> bool {
+        let Some(active) = &mut self.tool else {
+            return false;
+        };
+        if !active.tool.type_char(c) {
+            return false;
+        }
+        let cursor = active.last_cursor;
+        self.tool_update(cursor);
         true
     }
 

@@ -3,6 +3,8 @@
 //! what this holds, so that everything a user does is tested in plain Rust.
 
 use crate::views::ViewMode;
+use std::collections::HashSet;
+
 use glam::{DVec2, DVec3};
 use riss_math::{Camera, DAabb, Plane, Projection, Ray, Viewport};
 use riss_scene::selection::{RectMode, SelectMode, TriangleSelection};
@@ -22,7 +24,10 @@ mod edits;
 mod keys;
 mod navigation;
 mod picking;
+mod snapping;
 mod tools;
+
+pub use snapping::{SnapMarker, SnapSettings};
 
 pub use navigation::{fit_depth, point_on_view_plane};
 
@@ -147,8 +152,14 @@ pub struct EditorState {
     pub measuring: bool,
     /// Grid, angle and scale steps used while Ctrl is held.
     pub snap: Snap,
+    /// Object snapping: master switch, kinds, tolerance.
+    pub snapping: SnapSettings,
     /// Decimals shown in the inspector and status bar.
     pub precision: usize,
+    /// Whether Ctrl is held (inverts object snapping, turns step snapping on).
+    ctrl_held: bool,
+    /// The object snap under the cursor while a point is wanted.
+    snap_marker: Option<SnapMarker>,
     cycler: ClickCycler,
     /// The pane of the last click: the cycler's points are that pane's.
     cycler_pane: Option<usize>,
@@ -191,7 +202,10 @@ impl EditorState {
                 angle_step_degrees: 15.0,
                 scale_step: 0.1,
             },
+            snapping: SnapSettings::default(),
             precision: 4,
+            ctrl_held: false,
+            snap_marker: None,
             cycler: ClickCycler::new(),
             cycler_pane: None,
             laid_out: [false; 4],

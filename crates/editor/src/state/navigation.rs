@@ -9,22 +9,11 @@ impl EditorState {
     /// scene's depth, and faces the viewer: what lies in front of it is cut away.
     pub fn section_plane(&self, pane: usize) -> Option<Plane> {
         let p = self.panes.get(pane)?;
-        if !(p.section > 0.0) {
-            return None;
-        }
-        let forward = p.view.camera.forward().ok()?;
-        let bounds = self.doc.scene.visible_world_aabb();
-        if bounds.is_empty() {
-            return None;
-        }
-        let (mut near, mut far) = (f64::INFINITY, f64::NEG_INFINITY);
-        for corner in bounds.corners() {
-            let d = corner.dot(forward);
-            near = near.min(d);
-            far = far.max(d);
-        }
-        let depth = near + p.section.clamp(0.0, 1.0) * (far - near);
-        Plane::from_normal_point(-forward, forward * depth).ok()
+        crate::views::section_plane(
+            &p.view.camera,
+            &self.doc.scene.visible_world_aabb(),
+            p.section,
+        )
     }
 
     /// Sets a pane's section (clamped to 0..=1).

@@ -8,8 +8,10 @@ impl EditorState {
     pub fn hover(&mut self, pane: usize, point: DVec2) {
         // The tool first, so that the hover below sees the parts where they are now. Only
         // the tool's own pane moves it: other panes' points are another coordinate system.
-        if self.tool.as_ref().is_some_and(|t| t.pane == pane) {
-            self.tool_update(point);
+        // A snapped move follows the cursor in every pane.
+        self.update_snap_marker(pane, point);
+        if self.tool.is_some() {
+            self.tool_update_in(pane, point);
         }
         let Some(ray) = self.ray(pane, point) else {
             self.hover = None;
@@ -74,6 +76,18 @@ impl EditorState {
         }
         let hits = self.hits(pane, point);
         if self.measuring {
+            if let Some(snap) = self.snap_at(pane, point) {
+                let path = snap
+                    .node
+                    .and_then(|n| self.doc.scene.path(n))
+                    .unwrap_or_default();
+                self.measure.add(MeasurePoint {
+                    world: snap.world,
+                    node_path: path,
+                });
+                self.touch();
+                return;
+            }
             if let Some(hit) = hits.first() {
                 self.measure.add(MeasurePoint {
                     world: hit.point_in_world,
@@ -121,9 +135,15 @@ impl EditorState {
         self.set_selection(after);
     }
 
-    /// Places the 3D cursor (Shift+right click): on the surface under the point, or on
+    /// Places the 3D cursor (Shift+right click): on the object snap at the point (when
+    /// snapping is on), else on the surface under the point, or on
     /// the view plane keeping the cursor's depth along the view direction.
     pub fn place_cursor(&mut self, pane: usize, point: DVec2) {
+        if let Some(snap) = self.snap_at(pane, point) {
+            self.cursor_3d = snap.world;
+            self.touch();
+            return;
+        }
         let Some(ray) = self.ray(pane, point) else {
             return;
         };

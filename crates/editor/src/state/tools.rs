@@ -51,7 +51,7 @@ impl EditorState {
             pane,
             from_drag,
             last_cursor: cursor,
-            snapping: false,
+            snapping: self.ctrl_held,
         });
         self.touch();
         true
@@ -76,12 +76,41 @@ impl EditorState {
 
     /// Moves the tool in progress to a cursor position (points of its pane).
     pub fn tool_update(&mut self, cursor: DVec2) {
+        let Some(pane) = self.tool.as_ref().map(|t| t.pane) else {
+            return;
+        };
+        self.tool_update_in(pane, cursor);
+    }
+
+    /// Moves the tool in progress for the cursor at a point of any pane. A move whose
+    /// cursor finds an object snap carries the base point (or the first node's origin)
+    /// exactly onto the snapped point, in every pane; without a snap only the tool's own
+    /// pane moves it (its cursor motion in that view plane), unless typed input decides.
+    pub fn tool_update_in(&mut self, pane: usize, cursor: DVec2) {
+        let Some(active) = &self.tool else {
+            return;
+        };
+        let tool_pane = active.pane;
+        let is_move = active.tool.kind() == ToolKind::Move && !active.tool.is_typed();
+        let target = if is_move {
+            self.snap_at(pane, cursor).map(|s| s.world)
+        } else {
+            None
+        };
+        if target.is_none() && pane != tool_pane {
+            return;
+        }
         let Some(active) = &mut self.tool else {
             return;
         };
-        active.last_cursor = cursor;
-        let snap = active.snapping.then_some(self.snap);
-        let updates = active.tool.update(cursor, snap);
+        if pane == tool_pane {
+            active.last_cursor = cursor;
+        }
+        let step = active.snapping.then_some(self.snap);
+        let updates = match target {
+            Some(target) => active.tool.update_to_target(target),
+            None => active.tool.update(active.last_cursor, step),
+        };
         for (node, transform) in updates {
             // Live: straight into the scene; the undo step is recorded on confirm.
             let _ = self.doc.scene.set_local_transform(node, transform);
@@ -94,6 +123,7 @@ impl EditorState {
         let Some(active) = self.tool.take() else {
             return;
         };
+        self.snap_marker = None;
         let label = match active.tool.kind() {
             ToolKind::Move => "Move",
             ToolKind::Rotate => "Rotate",
@@ -129,6 +159,7 @@ impl EditorState {
         let Some(active) = self.tool.take() else {
             return;
         };
+        self.snap_marker = None;
         for (node, original) in active.tool.cancel() {
             let _ = self.doc.scene.set_local_transform(node, original);
         }

@@ -19,7 +19,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use glam::{DVec2, DVec3};
-use riss_math::{Camera, DAabb, Projection};
+use riss_math::{Camera, DAabb, Plane, Projection};
 
 mod state;
 
@@ -251,6 +251,25 @@ fn framing_radius(b: &DAabb) -> f64 {
         // box around it instead, relative to its magnitude, or the unit cube's size.
         f64::max(magnitude * 1e-6, 0.5)
     }
+}
+
+/// The section plane of a view: perpendicular to the camera's view direction, `section`
+/// (in [0, 1]) of the way through the depth of `bounds`, facing the viewer, so that what
+/// lies in front of it is cut away; `None` at 0 (no section), for empty bounds or a
+/// degenerate camera. The editor's section slider and `riss snap --section` both use it.
+pub fn section_plane(camera: &Camera, bounds: &DAabb, section: f64) -> Option<Plane> {
+    if !(section > 0.0) || bounds.is_empty() {
+        return None;
+    }
+    let forward = camera.forward().ok()?;
+    let (mut near, mut far) = (f64::INFINITY, f64::NEG_INFINITY);
+    for corner in bounds.corners() {
+        let d = corner.dot(forward);
+        near = near.min(d);
+        far = far.max(d);
+    }
+    let depth = near + section.clamp(0.0, 1.0) * (far - near);
+    Plane::from_normal_point(-forward, forward * depth).ok()
 }
 
 /// The camera a view starts with in the editor ("frame all") for a `width` x `height`

@@ -37,11 +37,17 @@ impl RissApp {
                     let suggested = self.session.suggested_save_path();
                     self.save_as_dialog(&suggested);
                 }
-                if ui.button("Export OBJ (world coordinates)…").clicked() {
+                if ui
+                    .button("Export OBJ/STL/PLY (world coordinates)…")
+                    .clicked()
+                {
                     ui.close();
                     self.export_dialog(ObjSpace::World);
                 }
-                if ui.button("Export OBJ (local coordinates)…").clicked() {
+                if ui
+                    .button("Export OBJ/STL/PLY (local coordinates)…")
+                    .clicked()
+                {
                     ui.close();
                     self.export_dialog(ObjSpace::Local);
                 }
@@ -112,6 +118,27 @@ impl RissApp {
                             .suffix("°"),
                     );
                 });
+            });
+            ui.menu_button("Snap", |ui| {
+                let snapping = &mut self.state.snapping;
+                ui.checkbox(&mut snapping.enabled, "Object snapping  Shift+Tab")
+                    .on_hover_text("Ctrl held inverts it");
+                ui.separator();
+                for kind in riss_scene::snap::SnapKind::ALL {
+                    let mut on = snapping.kinds.contains(kind);
+                    if ui.checkbox(&mut on, kind.name()).changed() {
+                        snapping.kinds = snapping.kinds.with(kind, on);
+                    }
+                }
+                ui.separator();
+                ui.checkbox(&mut snapping.visible_only, "Visible surfaces only")
+                    .on_hover_text(
+                        "Orthographic views; perspective views always snap to what is seen",
+                    );
+                ui.add(
+                    egui::Slider::new(&mut snapping.tolerance, 1.0..=50.0)
+                        .text("tolerance (points)"),
+                );
             });
             ui.menu_button("View", |ui| {
                 let pane = self.state.hover.as_ref().map_or(0, |h| h.pane);

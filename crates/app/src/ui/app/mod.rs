@@ -119,6 +119,10 @@ impl RissApp {
         self.state.precision = s.inspector_precision;
         self.state.snap.grid_step = s.grid_snap;
         self.state.snap.angle_step_degrees = s.angle_snap_degrees;
+        self.state.snapping.enabled = s.object_snap;
+        self.state.snapping.kinds = s.snap_kind_set();
+        self.state.snapping.tolerance = s.snap_tolerance;
+        self.state.snapping.visible_only = s.snap_visible_only;
         self.state.set_linked_views(s.linked_views);
         let views = s.views.clone();
         for (index, view) in views.iter().enumerate() {
@@ -139,6 +143,10 @@ impl RissApp {
         s.linked_views = self.state.linked_views;
         s.grid_snap = self.state.snap.grid_step;
         s.angle_snap_degrees = self.state.snap.angle_step_degrees;
+        s.object_snap = self.state.snapping.enabled;
+        s.set_snap_kinds(self.state.snapping.kinds);
+        s.snap_tolerance = self.state.snapping.tolerance;
+        s.snap_visible_only = self.state.snapping.visible_only;
         for (index, pane) in self.state.panes.iter().enumerate() {
             let mut view = ViewSettings::new(pane.view.kind);
             view.mode = pane.mode;
@@ -247,16 +255,19 @@ impl RissApp {
 
     fn export_dialog(&mut self, space: ObjSpace) {
         let name = self.session.suggested_export_path();
-        let mut dialog = rfd::FileDialog::new().add_filter("Wavefront OBJ", &["obj"]);
+        let mut dialog = rfd::FileDialog::new();
+        for (label, extensions) in riss_editor::files::EXPORT_FORMATS {
+            dialog = dialog.add_filter(*label, extensions);
+        }
         if let Some(n) = name.file_name().and_then(|n| n.to_str()) {
             dialog = dialog.set_file_name(n);
         }
         if let Some(path) = dialog.save_file() {
-            self.export(&path, space);
+            self.export(&riss_editor::files::export_path(&path), space);
         }
     }
 
-    /// Exports the scene as OBJ (world or local coordinates).
+    /// Exports the scene as OBJ, STL or PLY by the extension (world or local coordinates).
     pub fn export(&mut self, path: &Path, space: ObjSpace) {
         self.session.export(&mut self.state, path, space);
     }
@@ -269,6 +280,14 @@ impl RissApp {
         }
         let events = ctx.input(|i| i.events.clone());
         for event in events {
+            // Coordinates typed during a move (`x,y,z`, `@dx,dy,dz`) need the characters
+            // that are no key of their own.
+            if let egui::Event::Text(text) = &event {
+                for c in text.chars().filter(|c| matches!(c, ',' | '@')) {
+                    self.state.type_text(c);
+                }
+                continue;
+            }
             let egui::Event::Key {
                 key,
                 pressed: true,
