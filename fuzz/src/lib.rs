@@ -10,6 +10,7 @@ use std::path::Path;
 
 use glam::DVec3;
 use riss_math::{Plane, Ray};
+use riss_scene::import::ply::{self, BodyOffset, PlyLocation};
 use riss_scene::import::{ImportError, ImportedScene, gltf, obj, stl};
 use riss_scene::{PickOptions, Scene};
 
@@ -19,6 +20,8 @@ pub const OBJ_NAME: &str = "fuzz.obj";
 pub const GLTF_NAME: &str = "fuzz.gltf";
 /// The file name STL inputs are imported under.
 pub const STL_NAME: &str = "fuzz.stl";
+/// The file name PLY inputs are imported under (its stem, `fuzz`, names the node and mesh).
+pub const PLY_NAME: &str = "fuzz.ply";
 
 /// Imports `data` as OBJ (no material folder, so no file is opened) and checks the result.
 pub fn check_obj(data: &[u8]) {
@@ -59,7 +62,10 @@ pub fn check_stl_scene(imported: &ImportedScene, data: &[u8]) {
     }
     for mesh in &imported.meshes {
         let expected: Vec<u32> = (0..mesh.positions.len() as u32).collect();
-        assert_eq!(mesh.indices, expected, "STL vertices are not one per corner");
+        assert_eq!(
+            mesh.indices, expected,
+            "STL vertices are not one per corner"
+        );
         let normals = mesh.normals.as_ref().expect("STL meshes have normals");
         assert!(
             normals.iter().all(|n| (n.length() - 1.0).abs() < 1e-3),
@@ -88,6 +94,109 @@ pub fn check_stl_error(error: &ImportError, size: usize) {
     }
     assert!(
         text.contains(STL_NAME),
+        "the error does not name the file: {text}"
+    );
+}
+
+/// Imports `data` as PLY (ASCII or binary, either byte order) and checks the result.
+pub fn check_ply(data: &[u8]) {
+    match ply::import_ply_bytes(Path::new(PLY_NAME), data) {
+        Ok(imported) => {
+            check_ply_scene(&imported);
+            check_scene(imported);
+        }
+        Err(error) => check_ply_error(&error, data.len()),
+    }
+}
+
+/// What a PLY import promises beyond the general invariants (`riss_scene::import::ply`):
+/// one root node named after the file stem with an identity transform, carrying the one
+/// mesh when there are triangles and none otherwise (a point cloud or an empty file, with a
+/// warning saying so); the mesh has normals and at most [`ply::MAX_ELEMENTS`] vertices and
+/// triangle indices; every warning names the file.
+pub fn check_ply_scene(imported: &ImportedScene) {
+    let stem = Path::new(PLY_NAME)
+        .file_stem()
+        .and_then(|stem| stem.to_str())
+        .expect("PLY_NAME has a stem");
+    assert_eq!(imported.nodes.len(), 1, "a PLY import is one node");
+    let node = &imported.nodes[0];
+    assert_eq!(node.name, stem, "the PLY node is not named after the file");
+    assert!(node.parent.is_none(), "the PLY node is not a root");
+    assert!(
+        node.translation == DVec3::ZERO
+            && node.rotation == glam::DQuat::IDENTITY
+            && node.scale == DVec3::ONE,
+        "the PLY node has a transform"
+    );
+    assert!(node.visible, "the PLY node is hidden");
+    assert!(
+        imported.meshes.len() <= 1,
+        "a PLY import has one mesh at most"
+    );
+    match imported.meshes.first() {
+        Some(mesh) => {
+            assert_eq!(node.mesh, Some(0), "the PLY node does not carry its mesh");
+            assert_eq!(mesh.name, stem, "the PLY mesh is not named after the file");
+            assert!(!mesh.indices.is_empty(), "a PLY mesh without triangles");
+            assert!(
+                mesh.positions.len() <= ply::MAX_ELEMENTS,
+                "more than MAX_ELEMENTS PLY vertices"
+            );
+            assert!(
+                mesh.indices.len() <= ply::MAX_ELEMENTS,
+                "more than MAX_ELEMENTS PLY triangle indices"
+            );
+            assert!(mesh.normals.is_some(), "a PLY mesh without normals");
+        }
+        None => {
+            assert_eq!(node.mesh, None, "the PLY node names a missing mesh");
+            assert!(
+                !imported.warnings.is_empty(),
+                "a PLY import without triangles and without a warning"
+            );
+        }
+    }
+    for warning in &imported.warnings {
+        assert_eq!(
+            warning.path,
+            Path::new(PLY_NAME),
+            "a PLY warning that does not name the file: {warning}"
+        );
+        if let Some(line) = warning.line {
+            assert!(line >= 1, "line 0 in a PLY warning: {warning}");
+        }
+    }
+}
+
+/// A PLY error is [`ImportError::Ply`] naming the file and a location: a 1-based header
+/// line, or an element entry with its 1-based line (ASCII) or a byte offset inside the
+/// file (binary). [`ply::import_ply_bytes`] returns no other variant: the header and body
+/// readers' failures all become `ImportError::Ply`, and the bytes are already in memory, so
+/// there is no `Io` error (only [`ply::import_ply`] has one).
+pub fn check_ply_error(error: &ImportError, size: usize) {
+    let text = error.to_string();
+    let ImportError::Ply {
+        location, message, ..
+    } = error
+    else {
+        panic!("PLY import gave a non-PLY error: {text}");
+    };
+    match location {
+        PlyLocation::HeaderLine(line) => assert!(*line >= 1, "header line 0 in {text}"),
+        PlyLocation::Element { element, at, .. } => {
+            assert!(!element.is_empty(), "an element without a name in {text}");
+            match at {
+                BodyOffset::Line(line) => assert!(*line >= 1, "line 0 in {text}"),
+                BodyOffset::Byte(byte) => {
+                    assert!(*byte <= size as u64, "offset past the end in {text}")
+                }
+            }
+        }
+    }
+    assert!(!message.is_empty(), "a PLY error without a message: {text}");
+    assert!(
+        text.contains(PLY_NAME),
         "the error does not name the file: {text}"
     );
 }
