@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Fills fuzz/corpus/obj_import, fuzz/corpus/gltf_import and fuzz/corpus/stl_import with
-# the seed inputs
+# Fills fuzz/corpus/obj_import, fuzz/corpus/gltf_import, fuzz/corpus/stl_import and
+# fuzz/corpus/ply_import with the seed inputs
 # (docs/fuzzing.md). Safe to run again: it only adds files.
 #
 # The seeds ship with the repository (the same files `cargo test` in fuzz/ checks). The
@@ -18,7 +18,8 @@ shared=${RISS_SHARED:-$root/../shared}
 obj=$fuzz/corpus/obj_import
 gltf=$fuzz/corpus/gltf_import
 stl=$fuzz/corpus/stl_import
-mkdir -p "$obj" "$gltf" "$stl"
+ply=$fuzz/corpus/ply_import
+mkdir -p "$obj" "$gltf" "$stl" "$ply"
 
 # Copies every file under $2 into $1, named after its path (so that same-named files
 # from different folders do not overwrite each other).
@@ -53,6 +54,18 @@ if [ -d "$root/crates/scene/tests/data/fuzz-crashers/stl" ]; then
     copy_tree "$stl" "$root/crates/scene/tests/data/fuzz-crashers/stl" crasher
 fi
 
+# PLY: the licensed real files of assimp's tests (ASCII and binary, CRLF header, point
+# cloud, a published exploit payload), without their README and licence text, and the
+# kept crashers (when there are any).
+copy_tree "$ply" "$root/crates/scene/tests/data/ply" tests
+rm -f "$ply/tests-README.md" "$ply/tests-LICENSE-assimp"
+if [ -d "$root/crates/scene/tests/data/bad-ply" ]; then
+    copy_tree "$ply" "$root/crates/scene/tests/data/bad-ply" bad
+fi
+if [ -d "$root/crates/scene/tests/data/fuzz-crashers/ply" ]; then
+    copy_tree "$ply" "$root/crates/scene/tests/data/fuzz-crashers/ply" crasher
+fi
+
 # From the shared folder, the OBJ and MTL files the repository lacks: the meshes without
 # a licence (suzanne, teapot) and the two stress files of bad-obj; not the Stanford
 # scans (bunny, armadillo, dragon: too slow per input).
@@ -74,4 +87,4 @@ else
     echo "shared data: none at $shared (only the repository's seeds are used)"
 fi
 
-echo "obj_import: $(find "$obj" -type f | wc -l) files; gltf_import: $(find "$gltf" -type f | wc -l) files; stl_import: $(find "$stl" -type f | wc -l) files"
+echo "obj_import: $(find "$obj" -type f | wc -l) files; gltf_import: $(find "$gltf" -type f | wc -l) files; stl_import: $(find "$stl" -type f | wc -l) files; ply_import: $(find "$ply" -type f | wc -l) files"

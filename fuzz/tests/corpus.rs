@@ -6,10 +6,13 @@
 //! - glTF: `fuzz/seeds/gltf`, `assets/default_scene.gltf`, the EXT_meshopt_compression
 //!   files of `gltf-meshopt` and the kept glTF crashers;
 //! - STL: `crates/scene/tests/data/stl` (the licensed real files), `bad-stl` (malformed
-//!   files written for the tests) and the kept STL crashers, when there are any.
+//!   files written for the tests) and the kept STL crashers, when there are any;
+//! - PLY: `crates/scene/tests/data/ply` (the licensed real files, less their README and
+//!   licence text) and the kept PLY crashers, when there are any.
 //!
 //! Every input must pass what the fuzzer checks ([`riss_fuzz::check_obj`],
-//! [`riss_fuzz::check_gltf`], [`riss_fuzz::check_stl`]). A corpus folder that is missing or empty fails the test:
+//! [`riss_fuzz::check_gltf`], [`riss_fuzz::check_stl`], [`riss_fuzz::check_ply`]). A corpus
+//! folder that is missing or empty fails the test:
 //! a corpus that silently shrank would otherwise pass with nothing checked.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -122,4 +125,24 @@ fn stl_corpus_passes_the_fuzz_checks() {
         files.extend(corpus_files(&crashers));
     }
     check_all(&files, riss_fuzz::check_stl);
+}
+
+#[test]
+fn ply_corpus_passes_the_fuzz_checks() {
+    let data = repository().join("crates/scene/tests/data");
+    let mut files: Vec<PathBuf> = corpus_files(&data.join("ply"))
+        .into_iter()
+        .filter(|file| {
+            let name = file.file_name().and_then(|name| name.to_str());
+            !matches!(name, Some("README.md" | "LICENSE-assimp"))
+        })
+        .collect();
+    // Hostile files and crashers are kept only when there are some.
+    for part in ["bad-ply", "fuzz-crashers/ply"] {
+        let folder = data.join(part);
+        if folder.is_dir() {
+            files.extend(corpus_files(&folder));
+        }
+    }
+    check_all(&files, riss_fuzz::check_ply);
 }
