@@ -1039,7 +1039,7 @@ fn snap_reports_the_vertex_near_a_pixel_with_local_and_world_points() {
     assert_eq!(line["query"]["pixel"][0], x);
     let s = &line["snap"];
     assert_eq!(s["kind"], "vertex", "{line}");
-    assert_eq!(s["node"], "near");
+    assert_eq!(s["node"], "boxes/near");
     assert_eq!(vec3(&s["world"]), corner);
     assert_eq!(vec3(&s["local"]), corner);
     assert!(s["triangle"].as_u64().is_some());
@@ -1085,8 +1085,14 @@ fn snap_kinds_tolerance_and_section_change_the_answer() {
         "face",
     ]);
     assert_eq!(face[0]["snap"]["kind"], "face", "{}", face[0]);
-    assert_eq!(face[0]["snap"]["node"], "far");
-    // A section that cuts everything away: no snap at all.
+    assert_eq!(face[0]["snap"]["node"], "boxes/far");
+    // The front view sees the far box's front face (z = 1); a section through the middle
+    // cuts it away, and the face snap lands on the inside of its back face (z = -1).
+    assert!(
+        (vec3(&face[0]["snap"]["world"]).z - 1.0).abs() < 1e-9,
+        "{}",
+        face[0]
+    );
     let cut = snap(&[
         scene,
         "--view",
@@ -1097,9 +1103,14 @@ fn snap_kinds_tolerance_and_section_change_the_answer() {
         "--kinds",
         "face",
         "--section",
-        "1",
+        "0.5",
     ]);
-    assert!(cut[0]["snap"].is_null());
+    assert_eq!(cut[0]["snap"]["node"], "boxes/far", "{}", cut[0]);
+    assert!(
+        (vec3(&cut[0]["snap"]["world"]).z + 1.0).abs() < 1e-9,
+        "{}",
+        cut[0]
+    );
 }
 
 #[test]

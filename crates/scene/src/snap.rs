@@ -659,8 +659,10 @@ impl Scene {
         collector.intersections();
         if query.kinds.contains(SnapKind::Origin) {
             // Origins may lie outside every box (a group without a mesh), so every
-            // visible node is projected: one point each.
-            let shown = |(id, n): &(NodeId, &crate::Node)| n.effectively_visible() && !skip(*id);
+            // visible node with geometry at or below it is projected: one point each.
+            let shown = |(id, n): &(NodeId, &crate::Node)| {
+                n.effectively_visible() && !n.subtree_aabb().is_empty() && !skip(*id)
+            };
             for (id, node) in self.nodes().filter(shown) {
                 let origin = node.world_from_local().translation;
                 let local = node.local_from_world().map(|_| DVec3::ZERO);
