@@ -1127,3 +1127,92 @@ fn a_key_started_move_follows_the_cursor_across_views() {
     assert_eq!(translation(&harness), before);
     assert!(!harness.state().state.tool_active());
 }
+
+/// A move with a base point picked on one part (B) and the cursor near another part's
+/// vertex: the snap marker and its label show in the top view, the status bar names the
+/// snap, and Enter carries the base point exactly onto the snapped vertex.
+#[test]
+fn a_snapped_move_shows_its_marker_and_lands_on_the_vertex() {
+    let folder = tempfile::tempdir().unwrap();
+    let mut harness = app(folder.path());
+    harness.run();
+    let views = view_rects(&harness);
+    let state = &harness.state().state;
+    let vertex_of = |name: &str| {
+        let node = state.doc.scene.node(node_named(state, name)).unwrap();
+        let mesh = state.doc.scene.mesh(node.mesh().unwrap()).unwrap();
+        node.world_from_local()
+            .transform_point3(mesh.triangle_vertices(0)[0])
+    };
+    // A bolt (on the plate) onto a vertex of the arm, which the bolt does not carry.
+    let (base_guess, target_guess) = (vertex_of("bolt_0"), vertex_of("arm"));
+    let plate = node_named(state, "bolt_0");
+    let at = |world: glam::DVec3| {
+        let p = to_pixel(state, 2, world);
+        views[2].min + egui::vec2(p.x as f32 + 2.0, p.y as f32 - 1.0)
+    };
+    let (base_at, target_at) = (at(base_guess), at(target_guess));
+    harness.state_mut().state.set_selection(vec![plate]);
+    // Vertices only, as chosen in the Snap menu.
+    harness.state_mut().state.snapping.kinds =
+        [riss_scene::snap::SnapKind::Vertex].into_iter().collect();
+    harness.hover_at(base_at);
+    harness.run();
+    harness.key_press(egui::Key::G);
+    harness.run();
+    harness.key_press(egui::Key::B);
+    harness.run();
+    let base = harness.state().state.base_point().expect("a base point");
+    let plate_local = harness
+        .state()
+        .state
+        .doc
+        .scene
+        .node(plate)
+        .unwrap()
+        .local_from_world()
+        .unwrap()
+        .transform_point3(base);
+    for i in 1..=4 {
+        harness.hover_at(base_at.lerp(target_at, i as f32 / 4.0));
+        harness.run();
+    }
+    let marker = harness
+        .state()
+        .state
+        .snap_marker()
+        .cloned()
+        .expect("a snap marker near the arm's vertex");
+    assert_eq!(marker.pane, 2);
+    assert!(
+        status_text(&harness).contains("Snap vertex"),
+        "{}",
+        status_text(&harness)
+    );
+    render(&mut harness, "snapped-move");
+    harness.key_press(egui::Key::Enter);
+    harness.run();
+    let moved = harness
+        .state()
+        .state
+        .doc
+        .scene
+        .node(plate)
+        .unwrap()
+        .world_from_local()
+        .transform_point3(plate_local);
+    let size = harness
+        .state()
+        .state
+        .doc
+        .scene
+        .visible_world_aabb()
+        .size()
+        .max_element();
+    assert!(
+        (moved - marker.snap.world).length() <= 1e-9 * size,
+        "{moved} vs {}",
+        marker.snap.world
+    );
+    assert_eq!(harness.state().state.history.undo_label(), Some("Move"));
+}
