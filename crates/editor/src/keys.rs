@@ -337,9 +337,10 @@ pub const CONTROLS: &[Control] = &[
         bindings: &[],
     },
     Control {
-        input: "B (while moving)",
-        does: "Pick the base point under the cursor (with snaps); the move then carries it \
-               exactly onto the snapped target, in any view",
+        input: "B (while transforming)",
+        does: "Pick the base point of a move, or the pivot of a rotation or scale, under the \
+               cursor (with snaps); a move then carries it exactly onto the snapped target, in \
+               any view",
         bindings: &[],
     },
     Control {

@@ -314,6 +314,19 @@ impl TransformTool {
         self.start_cursor = cursor;
     }
 
+    /// Moves the pivot of a rotation or scale (B with a snap): `pivot_on_screen` is its
+    /// pixel in the tool's pane. The start cursor stays, so the angle or factor is still
+    /// measured from where the tool started.
+    pub fn set_pivot(&mut self, pivot: DVec3, pivot_on_screen: DVec2) {
+        self.pivot_in_world = pivot;
+        self.pivot_on_screen = pivot_on_screen;
+    }
+
+    /// Measures the cursor's motion from `cursor` on (a start cursor moved onto a snap).
+    pub fn set_start_cursor(&mut self, cursor: DVec2) {
+        self.start_cursor = cursor;
+    }
+
     /// What a snapped target or typed absolute coordinates move: the base point, or the
     /// first node's origin without one.
     pub fn reference_point(&self) -> DVec3 {

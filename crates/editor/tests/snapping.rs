@@ -229,3 +229,39 @@ fn hovering_without_a_tool_makes_no_snap_query() {
     s.click(TOP, p, Modifiers::NONE);
     assert_eq!(s.measure.first.as_ref().unwrap().world, target + DVec3::Y);
 }
+
+#[test]
+fn a_rotation_about_a_snapped_pivot_turns_a_snapped_reference_onto_the_target_direction() {
+    let (mut s, a, b) = editor();
+    select(&mut s, a);
+    let o = origin(&s, a);
+    // R with the cursor near a's corner (1, 1, 0): the reference starts there.
+    let reference = o + DVec3::new(1.0, 1.0, 0.0);
+    s.hover(TOP, pixel(&s, TOP, reference) + DVec2::new(2.0, 2.0));
+    assert!(s.key(Key::Letter('r'), Modifiers::NONE, Some(TOP)));
+    // B near a's corner (0, 1, 0): the pivot.
+    let pivot = o + DVec3::new(0.0, 1.0, 0.0);
+    s.hover(TOP, pixel(&s, TOP, pivot) + DVec2::new(-1.0, 2.0));
+    assert!(s.key(Key::Letter('b'), Modifiers::NONE, Some(TOP)));
+    assert_eq!(s.tool_pivot().map(|(_, p)| p), Some(pivot));
+    // The cursor near b's corner: the reference turns towards it about the pivot.
+    let target = origin(&s, b) + DVec3::new(0.0, 1.0, 1.0);
+    s.hover(TOP, pixel(&s, TOP, target) + DVec2::new(3.0, 0.0));
+    s.key(Key::Enter, Modifiers::NONE, None);
+    let w = s.doc.scene.node(a).unwrap().world_from_local();
+    let turned = w.transform_point3(DVec3::new(1.0, 1.0, 0.0));
+    let pivot_now = w.transform_point3(DVec3::new(0.0, 1.0, 0.0));
+    assert!(
+        (pivot_now - pivot).length() < 1e-12,
+        "the pivot stays: {pivot_now}"
+    );
+    // In the top view's plane the turned reference points at the target.
+    let flat = |v: DVec3| DVec2::new(v.x, v.z);
+    let (d1, d2) = (flat(turned - pivot), flat(target - pivot));
+    assert!(d1.perp_dot(d2).abs() < 1e-9 * d2.length(), "{d1} vs {d2}");
+    assert!(d1.dot(d2) > 0.0);
+    assert!(
+        (turned.y - pivot.y).abs() < 1e-12,
+        "a turn about the view axis"
+    );
+}

@@ -159,18 +159,20 @@ impl EditorState {
         Some(text)
     }
 
-    /// Picks the base point of the move in progress (B): the snap at the cursor (the moved
-    /// parts included, since the base usually lies on them), else the point under the
-    /// cursor on the view plane through the pivot. The parts go back to where they
-    /// started, and from now on a snapped target carries the base point exactly onto it.
+    /// Picks the base point of the move in progress, or the pivot of a rotation or scale
+    /// (B): the snap at the cursor (the moved parts included, since the base usually lies
+    /// on them), else the point under the cursor on the view plane through the pivot.
+    /// A move's parts go back to where they started, and from then on a snapped target
+    /// carries the base point exactly onto it; a rotation or scale turns or grows about the
+    /// new pivot.
     pub fn pick_base_point(&mut self, pane: usize, point: DVec2) -> bool {
         let Some(active) = &self.tool else {
             return false;
         };
-        if active.tool.kind() != ToolKind::Move {
-            self.message(MessageLevel::Info, "A base point is for moves (G).");
-            return false;
-        }
+        let kind = active.tool.kind();
+        let tool_pane = active.pane;
+        // The parts as they were, so the base or pivot is picked on them, not on where the
+        // tool has put them so far (a rotation or scale is applied again afterwards).
         for (node, original) in active.tool.cancel() {
             let _ = self.doc.scene.set_local_transform(node, original);
         }
@@ -192,14 +194,33 @@ impl EditorState {
                 on_plane + forward * (pivot - on_plane).dot(forward)
             }
         };
-        if let Some(active) = &mut self.tool {
+        let tool_view = self.panes[tool_pane];
+        let on_screen = tool_view
+            .view
+            .camera
+            .project_to_pixel(base, &tool_view.viewport())
+            .map(|w| w.truncate());
+        let Some(active) = &mut self.tool else {
+            return false;
+        };
+        if kind == ToolKind::Move {
             active.tool.set_base(base, point);
-            active.last_cursor = point;
+            if pane == tool_pane {
+                active.last_cursor = point;
+            }
+            self.message(
+                MessageLevel::Info,
+                "Base point set: move the cursor onto the target.",
+            );
+        } else {
+            let Some(on_screen) = on_screen else {
+                return false;
+            };
+            active.tool.set_pivot(base, on_screen);
+            let cursor = active.last_cursor;
+            self.message(MessageLevel::Info, "Pivot set.");
+            self.tool_update(cursor);
         }
-        self.message(
-            MessageLevel::Info,
-            "Base point set: move the cursor onto the target.",
-        );
         self.touch();
         true
     }

@@ -46,6 +46,15 @@ impl EditorState {
         ) else {
             return false;
         };
+        let mut tool = tool;
+        let mut cursor = cursor;
+        if kind != ToolKind::Move
+            && let Some(snap) = self.snap_at(pane, cursor)
+        {
+            // The reference direction or distance starts at a snapped point.
+            cursor = snap.pixel;
+            tool.set_start_cursor(cursor);
+        }
         self.tool = Some(ActiveTool {
             tool,
             pane,
@@ -91,15 +100,23 @@ impl EditorState {
             return;
         };
         let tool_pane = active.pane;
-        let is_move = active.tool.kind() == ToolKind::Move && !active.tool.is_typed();
-        let target = if is_move {
-            self.snap_at(pane, cursor).map(|s| s.world)
-        } else {
+        let typed = active.tool.is_typed();
+        let is_move = active.tool.kind() == ToolKind::Move && !typed;
+        let snap = if typed {
             None
+        } else {
+            self.snap_at(pane, cursor)
         };
+        let target = snap.as_ref().filter(|_| is_move).map(|s| s.world);
         if target.is_none() && pane != tool_pane {
             return;
         }
+        // A rotation or scale measures the cursor on the screen: a snap in the tool's
+        // pane replaces the cursor by the snapped point's pixel (a snapped reference).
+        let cursor = match &snap {
+            Some(s) if !is_move && pane == tool_pane => s.pixel,
+            _ => cursor,
+        };
         let Some(active) = &mut self.tool else {
             return;
         };
