@@ -346,7 +346,7 @@ pub const CONTROLS: &[Control] = &[
     Control {
         input: "x,y,z  /  @dx,dy,dz (while moving)",
         does: "Type where the base point (or the node origin) goes, or how far it moves \
-               (world coordinates); Enter confirms",
+               (world coordinates; L: the parent's frame); Enter confirms",
         bindings: &[],
     },
     Control {

@@ -151,6 +151,8 @@ pub struct TransformTool {
     /// The base point of a move (B), world: a snapped target carries it onto the target,
     /// and typed absolute coordinates place it.
     base: Option<DVec3>,
+    /// Whether typed coordinates are in the first node's parent frame instead of world.
+    typed_in_parent: bool,
     /// The amount of the last [`TransformTool::update`], so that the status bar can
     /// show it without being handed the cursor again.
     last: Cell<Option<Amount>>,
@@ -267,6 +269,7 @@ impl TransformTool {
             typed: String::new(),
             typed_negative: false,
             base: None,
+            typed_in_parent: false,
             last: Cell::new(None),
         })
     }
@@ -312,6 +315,17 @@ impl TransformTool {
     pub fn set_base(&mut self, base: DVec3, cursor: DVec2) {
         self.base = Some(base);
         self.start_cursor = cursor;
+    }
+
+    /// Switches typed coordinates between world coordinates and the first node's parent
+    /// frame (L while moving).
+    pub fn toggle_typed_frame(&mut self) {
+        self.typed_in_parent = !self.typed_in_parent;
+    }
+
+    /// Whether typed coordinates are in the parent frame.
+    pub fn typed_in_parent(&self) -> bool {
+        self.typed_in_parent
     }
 
     /// Moves the pivot of a rotation or scale (B with a snap): `pivot_on_screen` is its
@@ -463,10 +477,17 @@ impl TransformTool {
         if self.kind == ToolKind::Move
             && let Some((relative, v)) = self.typed_vector()
         {
+            // In the parent frame: a position of the parent's space, or a displacement
+            // along its axes (scaled by it), taken to world.
+            let world_from_parent = self
+                .entries
+                .first()
+                .filter(|_| self.typed_in_parent)
+                .map_or(DAffine3::IDENTITY, |e| e.parent_from_world.inverse());
             let delta = if relative {
-                v
+                world_from_parent.transform_vector3(v)
             } else {
-                v - self.reference_point()
+                world_from_parent.transform_point3(v) - self.reference_point()
             };
             return Amount::Move(delta);
         }
@@ -664,7 +685,11 @@ impl TransformTool {
                 ToolKind::Scale => Amount::Scale(1.0),
             })
         };
-        let name = self.kind.name();
+        let name = if self.typed_in_parent && self.kind == ToolKind::Move {
+            "Move (parent frame)"
+        } else {
+            self.kind.name()
+        };
         let axis = self.lock.name();
         let prefix = if axis.is_empty() {
             name.to_owned()

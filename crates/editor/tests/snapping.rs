@@ -265,3 +265,58 @@ fn a_rotation_about_a_snapped_pivot_turns_a_snapped_reference_onto_the_target_di
         "a turn about the view axis"
     );
 }
+
+#[test]
+fn typed_coordinates_in_the_parents_frame() {
+    // b under a parent that is moved by (10, 0, 0) and scaled by 2: in its frame, (1, 2, 3)
+    // is world (12, 4, 6), and @1,0,0 moves by 2 along world X.
+    let mut scene = Scene::new();
+    let m = scene.add_mesh(cube());
+    let parent = scene
+        .add_node(
+            None,
+            "parent",
+            Transform {
+                translation: DVec3::new(10.0, 0.0, 0.0),
+                scale: DVec3::splat(2.0),
+                ..Transform::IDENTITY
+            },
+            None,
+        )
+        .unwrap();
+    let child = scene
+        .add_node(Some(parent), "child", Transform::IDENTITY, Some(m))
+        .unwrap();
+    let mut s = EditorState::new(scene);
+    for pane in 0..4 {
+        s.set_pane_size(pane, DVec2::new(800.0, 600.0));
+    }
+    select(&mut s, child);
+    s.hover(TOP, DVec2::new(400.0, 300.0));
+    let type_vector = |s: &mut EditorState, text: &str| {
+        for c in text.chars() {
+            match c {
+                '0'..='9' => {
+                    s.key(Key::Digit(c as u8 - b'0'), Modifiers::NONE, Some(TOP));
+                }
+                '-' => {
+                    s.key(Key::Minus, Modifiers::NONE, Some(TOP));
+                }
+                _ => {
+                    s.type_text(c);
+                }
+            }
+        }
+    };
+    s.key(Key::Letter('g'), Modifiers::NONE, Some(TOP));
+    s.key(Key::Letter('l'), Modifiers::NONE, Some(TOP));
+    type_vector(&mut s, "1,2,3");
+    assert!(s.tool_status().unwrap().starts_with("Move (parent frame)"));
+    s.key(Key::Enter, Modifiers::NONE, None);
+    assert_eq!(origin(&s, child), DVec3::new(12.0, 4.0, 6.0));
+    s.key(Key::Letter('g'), Modifiers::NONE, Some(TOP));
+    s.key(Key::Letter('l'), Modifiers::NONE, Some(TOP));
+    type_vector(&mut s, "@1,0,0");
+    s.key(Key::Enter, Modifiers::NONE, None);
+    assert_eq!(origin(&s, child), DVec3::new(14.0, 4.0, 6.0));
+}

@@ -43,6 +43,10 @@ impl EditorState {
                     active.tool.set_lock(lock);
                     true
                 }
+                Key::Letter('l') if active.tool.kind() == ToolKind::Move => {
+                    active.tool.toggle_typed_frame();
+                    true
+                }
                 Key::Digit(d) => active.tool.type_char(char::from(b'0' + d.min(9))),
                 Key::Period => active.tool.type_char('.'),
                 Key::Minus => active.tool.type_char('-'),
