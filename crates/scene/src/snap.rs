@@ -289,10 +289,17 @@ impl Snap {
 struct Frame {
     ray: Ray,
     clip_from_world: DMat4,
-    /// World radius of the tolerance at distance t along the ray: `r0 + k t`.
+    /// World radius of one pixel at distance t along the ray: `r0 + k t`.
     r0: f64,
     k: f64,
     perspective: bool,
+}
+
+/// The search radius in pixels for a limit in pixels: a little more, so that rounding
+/// never loses a candidate at its edge (candidates are then judged by their exact pixel
+/// distance).
+fn search_pixels(limit: f64) -> f64 {
+    limit * 1.05 + 0.5
 }
 
 impl Frame {
@@ -306,17 +313,12 @@ impl Frame {
             .clip_from_world(aspect, DepthRange::ZeroToOne)
             .ok()?;
         let ray = q.camera.pick_ray(&q.viewport, q.cursor).ok()?;
-        // A little more than the tolerance, so that rounding never loses a candidate at
-        // its edge; candidates are then judged by their exact pixel distance.
-        let pixels = q.tolerance * 1.05 + 0.5;
         let (r0, k, perspective) = match q.camera.projection {
-            Projection::Orthographic { height, .. } => {
-                (pixels * height / q.viewport.height, 0.0, false)
-            }
+            Projection::Orthographic { height, .. } => (height / q.viewport.height, 0.0, false),
             Projection::Perspective { fovy, .. } => {
                 // Per unit of view depth; t along an off-centre ray is longer than the
                 // depth, so k t over-covers.
-                let k = pixels * 2.0 * (fovy * 0.5).tan() / q.viewport.height;
+                let k = 2.0 * (fovy * 0.5).tan() / q.viewport.height;
                 (0.0, k, true)
             }
         };
@@ -414,9 +416,23 @@ struct Collector<'a> {
     frame: &'a Frame,
     best: Vec<Snap>,
     edges: Vec<SeenEdge>,
+    /// The pixel distance of the best point snap so far (the tolerance before one): point
+    /// snaps win over every other class, so nothing farther can matter any more and the
+    /// search narrows to it.
+    point_limit: f64,
+    /// Whether candidates must be on visible surfaces.
+    visible_only: bool,
+    /// The first surface along a ray, the skipped nodes left out.
+    surface: &'a dyn Fn(&Ray) -> Option<crate::Hit>,
 }
 
 impl Collector<'_> {
+    /// The current search radius: world radius of it at distance t is `r0 + k t`.
+    fn radius(&self) -> (f64, f64) {
+        let pixels = search_pixels(self.point_limit);
+        (self.frame.r0 * pixels, self.frame.k * pixels)
+    }
+
     /// Offers a point; kept when within the tolerance and not cut away by the section.
     fn offer(
         &mut self,
@@ -441,7 +457,7 @@ impl Collector<'_> {
         if !(pixel_distance <= self.q.tolerance) {
             return;
         }
-        self.best.push(Snap {
+        let snap = Snap {
             kind,
             node,
             triangle,
@@ -450,7 +466,19 @@ impl Collector<'_> {
             pixel,
             pixel_distance,
             depth,
-        });
+        };
+        if kind.class() == 0 {
+            if pixel_distance > self.point_limit {
+                return;
+            }
+            // Visibility is decided now for point snaps, since the search narrows to the
+            // best one: only a candidate that would improve on it is checked.
+            if self.visible_only && !is_seen(self.q, &snap, self.surface, self.scene) {
+                return;
+            }
+            self.point_limit = pixel_distance;
+        }
+        self.best.push(snap);
     }
 
     /// The candidates of one triangle of a node.
@@ -625,17 +653,24 @@ impl Scene {
     /// parts a move carries must not snap onto themselves, nor hide what they pass over.
     pub fn snap_skipping(&self, query: &SnapQuery, skip: &dyn Fn(NodeId) -> bool) -> Option<Snap> {
         let frame = Frame::new(query)?;
+        // The nearest pick first (cheap); all hits only when it lands on a skipped node.
+        let surface = |ray: &Ray| match self.pick_with(ray, &query.options) {
+            Some(hit) if skip(hit.node) => self
+                .pick_all(ray, &query.options)
+                .into_iter()
+                .find(|hit| !skip(hit.node)),
+            other => other,
+        };
+        let visible_only = query.visible_only || frame.perspective;
         let mut collector = Collector {
             scene: self,
             q: query,
             frame: &frame,
             best: Vec::new(),
             edges: Vec::new(),
-        };
-        let surface = |ray: &Ray| {
-            self.pick_all(ray, &query.options)
-                .into_iter()
-                .find(|hit| !skip(hit.node))
+            point_limit: query.tolerance,
+            visible_only,
+            surface: &surface,
         };
         let triangle_kinds = [
             SnapKind::Vertex,
@@ -649,7 +684,7 @@ impl Scene {
         let wants_boxes = query.kinds.contains(SnapKind::Box);
         if wants_triangles || wants_boxes {
             for id in self
-                .nodes_near_ray(&frame)
+                .nodes_near_ray(&frame, query.tolerance)
                 .into_iter()
                 .filter(|&id| !skip(id))
             {
@@ -698,16 +733,19 @@ impl Scene {
                 std::cmp::Ordering::Equal
             }
         });
-        let visible_only = query.visible_only || frame.perspective;
-        candidates
-            .into_iter()
-            .find(|snap| !visible_only || is_seen(query, snap, &surface, self))
+        // Point snaps were checked for visibility as they were found.
+        candidates.into_iter().find(|snap| {
+            !visible_only || snap.kind.class() == 0 || is_seen(query, snap, &surface, self)
+        })
     }
 
-    /// The pickable nodes whose world boxes come within the tolerance of the ray.
-    fn nodes_near_ray(&self, frame: &Frame) -> Vec<NodeId> {
+    /// The pickable nodes whose world boxes come within the tolerance of the ray, those
+    /// whose box centres lie nearest to the ray first (the search narrows fastest).
+    fn nodes_near_ray(&self, frame: &Frame, tolerance: f64) -> Vec<NodeId> {
         let top = &self.top_level;
-        let near = |min: DVec3, max: DVec3| box_near_ray(min, max, &frame.ray, frame.r0, frame.k);
+        let pixels = search_pixels(tolerance);
+        let (r0, k) = (frame.r0 * pixels, frame.k * pixels);
+        let near = |min: DVec3, max: DVec3| box_near_ray(min, max, &frame.ray, r0, k);
         let mut found = Vec::new();
         match &top.bvh {
             None => {
@@ -737,7 +775,14 @@ impl Scene {
                 );
             }
         }
-        found.sort_unstable();
+        let distance = |id: &NodeId| {
+            let c = self
+                .node(*id)
+                .map_or(DVec3::ZERO, |n| n.world_aabb().center());
+            let along = (c - frame.ray.origin()).dot(frame.ray.direction());
+            (c - frame.ray.at(along)).length_squared()
+        };
+        found.sort_by(|a, b| distance(a).total_cmp(&distance(b)).then(a.cmp(b)));
         found
     }
 
@@ -751,6 +796,11 @@ impl Scene {
         boxes: bool,
     ) {
         let Some(node) = self.node(id) else { return };
+        let (r0, k) = collector.radius();
+        let b = node.world_aabb();
+        if !box_near_ray(b.min, b.max, &collector.frame.ray, r0, k) {
+            return;
+        }
         if boxes {
             let b = node.world_aabb();
             collector.offer(SnapKind::Box, Some(id), None, b.center(), None);
@@ -774,19 +824,24 @@ impl Scene {
         let stretch =
             (m.x_axis.length_squared() + m.y_axis.length_squared() + m.z_axis.length_squared())
                 .sqrt();
-        let (r0, k) = (
-            collector.frame.r0 * stretch,
-            collector.frame.k * stretch / scale,
-        );
-        let mut visit = |t: usize| {
+        // The radius shrinks as better point snaps turn up: the box test reads it anew.
+        let collector = std::cell::RefCell::new(collector);
+        let local_radius = |c: &Collector<'_>| {
+            let (r0, k) = c.radius();
+            (r0 * stretch, k * stretch / scale)
+        };
+        let visit = |t: usize| {
             let corners = mesh.triangle_vertices(t);
-            collector.triangle(id, &world_from_local, t as u32, corners);
+            collector
+                .borrow_mut()
+                .triangle(id, &world_from_local, t as u32, corners);
         };
         match mesh.bvh() {
-            None => (0..mesh.triangle_count()).for_each(&mut visit),
+            None => (0..mesh.triangle_count()).for_each(visit),
             Some(bvh) => traverse_boxes(
                 bvh,
                 |b: &BvhAabb| {
+                    let (r0, k) = local_radius(&collector.borrow());
                     box_near_ray(
                         widen_min(b.min, DVec3::ZERO),
                         widen_max(b.max, DVec3::ZERO),
