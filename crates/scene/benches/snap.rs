@@ -1,7 +1,8 @@
 //! One object snap query on the pick bench's 1M-triangle scenes (the bumpy sphere and the
 //! 10,000-node hierarchy) in a front and a perspective view, side by side with a
 //! brute-force scan of the same candidates (every vertex, midpoint and centre of every
-//! triangle of every node, projected and compared), printed as a ratio.
+//! triangle of every node, projected and compared; in perspective the nearest seen one),
+//! printed as a ratio.
 //!
 //! `cargo bench -p riss-scene --bench snap`
 
@@ -18,8 +19,10 @@ use riss_scene::Scene;
 use riss_scene::snap::{SnapKind, SnapKinds, SnapQuery};
 
 /// The candidates the query considers, by brute force: the best point's pixel distance.
+/// In perspective the nearest candidates are tried in order until one is seen (nothing in
+/// front of it along the pick ray through its pixel), as the query defines.
 fn brute_force(scene: &Scene, q: &SnapQuery) -> Option<f64> {
-    let mut best: Option<f64> = None;
+    let mut within: Vec<(f64, f64, DVec3)> = Vec::new();
     for (_, node) in scene.nodes().filter(|(_, n)| n.effectively_visible()) {
         let Some(mesh) = node.mesh().and_then(|m| scene.mesh(m)) else {
             continue;
@@ -42,14 +45,33 @@ fn brute_force(scene: &Scene, q: &SnapQuery) -> Option<f64> {
                     .project_to_pixel(w.transform_point3(p), &q.viewport)
                 {
                     let d = window.truncate().distance(q.cursor);
-                    if d <= q.tolerance && best.is_none_or(|b| d < b) {
-                        best = Some(d);
+                    if d <= q.tolerance {
+                        within.push((d, window.z, w.transform_point3(p)));
                     }
                 }
             }
         }
     }
-    best
+    within.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    if q.camera.is_orthographic() {
+        return within.first().map(|c| c.0);
+    }
+    let size = scene.visible_world_aabb().size().max_element();
+    within
+        .into_iter()
+        .find(|&(_, _, world)| {
+            let Some(window) = q.camera.project_to_pixel(world, &q.viewport) else {
+                return false;
+            };
+            let Ok(ray) = q.camera.pick_ray(&q.viewport, window.truncate()) else {
+                return false;
+            };
+            let along = (world - ray.origin()).dot(ray.direction());
+            scene
+                .pick(&ray)
+                .is_none_or(|hit| hit.t >= along - 1e-6 * size.max(along.abs()))
+        })
+        .map(|c| c.0)
 }
 
 fn views(scene: &Scene) -> Vec<(&'static str, Camera)> {
@@ -110,8 +132,7 @@ fn main() {
             query.kinds = kinds;
             let fast = scene.snap(&query).map(|s| s.pixel_distance);
             let slow = brute_force(scene, &query);
-            // The same answer (the brute force ignores visibility, so perspective may
-            // differ when the nearest point is hidden).
+            // The same answer.
             let agree = match (fast, slow) {
                 (Some(a), Some(b)) => (a - b).abs() < 1e-9,
                 (None, None) => true,

@@ -118,10 +118,12 @@ fn cwbvh_depth(bvh: &CwBvh) -> u32 {
 }
 
 /// Calls `visit` with every primitive slot (an index into `primitive_indices`) of the
-/// leaves of `bvh` whose boxes pass `keep`, descending only into boxes that pass it: the
-/// region queries (snapping) on obvhs's CwBvh, whose own traversals test rays only.
+/// leaves of `bvh` whose boxes pass `keep`, descending only into boxes that pass it, nearer
+/// children first along `direction`: the region queries (snapping) on obvhs's CwBvh, whose
+/// own traversals test rays only.
 pub(crate) fn traverse_boxes(
     bvh: &CwBvh,
+    direction: Vec3A,
     mut keep: impl FnMut(&BvhAabb) -> bool,
     mut visit: impl FnMut(usize),
 ) {
@@ -134,7 +136,7 @@ pub(crate) fn traverse_boxes(
     if !keep(&bvh.nodes[0].aabb()) {
         return;
     }
-    let mut state = bvh.new_traversal(Vec3A::X);
+    let mut state = bvh.new_traversal(direction);
     let mut node;
     obvhs::traverse!(
         bvh,

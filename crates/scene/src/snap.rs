@@ -762,6 +762,7 @@ impl Scene {
                 let origin = top.origin;
                 traverse_boxes(
                     bvh,
+                    crate::bvh::bvh_direction(frame.ray.direction()),
                     |b: &BvhAabb| near(widen_min(b.min, origin), widen_max(b.max, origin)),
                     |slot| {
                         let id = top.nodes[bvh.primitive_indices[slot] as usize];
@@ -840,6 +841,8 @@ impl Scene {
             None => (0..mesh.triangle_count()).for_each(visit),
             Some(bvh) => traverse_boxes(
                 bvh,
+                // Front to back, so that the first point snaps found are the visible ones.
+                crate::bvh::bvh_direction(local_ray.direction()),
                 |b: &BvhAabb| {
                     let (r0, k) = local_radius(&collector.borrow());
                     box_near_ray(
