@@ -234,6 +234,10 @@ pub enum Action {
     ToggleSelectionMode,
     /// Object snapping on or off.
     ToggleSnapping,
+    /// Triangle mode: add the connected region under the cursor to the selection.
+    SelectLinked,
+    /// Triangle mode: grow the selection to whole connected regions.
+    GrowToLinked,
     /// Maximise the pane under the cursor, or back to four.
     ToggleMaximised,
     /// The pane shows this axis view.
@@ -319,6 +323,15 @@ pub const CONTROLS: &[Control] = &[
         input: "Tab",
         does: "Object / triangle mode (triangles of the active node)",
         bindings: &[(Chord::any(Key::Tab), Action::ToggleSelectionMode)],
+    },
+    Control {
+        input: "L / Ctrl+L (triangle mode)",
+        does: "Add the connected part under the cursor / grow the selection to whole connected \
+               parts (vertices welded by position)",
+        bindings: &[
+            (Chord::ctrl(Key::Letter('l')), Action::GrowToLinked),
+            (Chord::plain(Key::Letter('l')), Action::SelectLinked),
+        ],
     },
     Control {
         input: "G / R / S",

@@ -238,3 +238,110 @@ fn triangle_rectangle_overlap() {
         DVec2::new(12.0, 1.0)
     ));
 }
+
+/// Two unit squares side by side in y = 0 (sharing no vertex index but two positions, as
+/// STL and OBJ repeat vertices), a square folded up by 90 degrees along the second one's
+/// far edge, and a separate triangle far away.
+fn parts() -> Mesh {
+    let v = |x: f32, y: f32, z: f32| Vec3::new(x, y, z);
+    let positions = vec![
+        // square A: 0..4
+        v(0.0, 0.0, 0.0),
+        v(1.0, 0.0, 0.0),
+        v(1.0, 0.0, 1.0),
+        v(0.0, 0.0, 1.0),
+        // square B, its own copies of A's right edge: 4..8
+        v(1.0, 0.0, 0.0),
+        v(2.0, 0.0, 0.0),
+        v(2.0, 0.0, 1.0),
+        v(1.0, 0.0, 1.0),
+        // folded square C on B's right edge (x = 2), standing up: 8..12
+        v(2.0, 0.0, 0.0),
+        v(2.0, 1.0, 0.0),
+        v(2.0, 1.0, 1.0),
+        v(2.0, 0.0, 1.0),
+        // a loose triangle: 12..15
+        v(9.0, 0.0, 9.0),
+        v(10.0, 0.0, 9.0),
+        v(9.0, 0.0, 10.0),
+    ];
+    let indices = [
+        0, 3, 2, 0, 2, 1, // A: triangles 0, 1
+        4, 7, 6, 4, 6, 5, // B: 2, 3
+        8, 9, 10, 8, 10, 11, // C: 4, 5
+        12, 14, 13, // loose: 6
+    ];
+    Mesh::new("parts", positions, &indices, None, [1.0; 4]).unwrap()
+}
+
+#[test]
+fn linked_triangles_weld_by_exact_position_and_stop_at_loose_parts() {
+    use riss_scene::selection::{Linking, linked_triangles};
+    let mesh = parts();
+    assert_eq!(
+        linked_triangles(&mesh, &[0], Linking::Vertices),
+        vec![0, 1, 2, 3, 4, 5]
+    );
+    assert_eq!(linked_triangles(&mesh, &[6], Linking::Vertices), vec![6]);
+    assert_eq!(
+        linked_triangles(&mesh, &[6, 3], Linking::Vertices),
+        vec![0, 1, 2, 3, 4, 5, 6]
+    );
+    // A 30 degree crease limit stops at the 90 degree fold; 90 degrees crosses it.
+    assert_eq!(
+        linked_triangles(&mesh, &[0], Linking::EdgesWithin(30.0)),
+        vec![0, 1, 2, 3]
+    );
+    assert_eq!(
+        linked_triangles(&mesh, &[5], Linking::EdgesWithin(30.0)),
+        vec![4, 5]
+    );
+    assert_eq!(
+        linked_triangles(&mesh, &[0], Linking::EdgesWithin(90.0)),
+        vec![0, 1, 2, 3, 4, 5]
+    );
+    // Seeds out of range are ignored.
+    assert!(linked_triangles(&mesh, &[99], Linking::Vertices).is_empty());
+}
+
+#[test]
+fn linked_triangles_agree_with_a_flood_fill_on_random_soups() {
+    use riss_scene::selection::{Linking, linked_triangles};
+    // Random triangles on a small integer lattice (many shared positions), checked against
+    // a plain flood fill over "shares a position".
+    let mut state = 12345u64;
+    let mut next = |n: u64| {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 33) % n
+    };
+    for _ in 0..20 {
+        let count = 40;
+        let mut positions = Vec::new();
+        for _ in 0..count * 3 {
+            positions.push(Vec3::new(next(6) as f32, next(6) as f32, 0.0));
+        }
+        let indices: Vec<u32> = (0..positions.len() as u32).collect();
+        let mesh = Mesh::new("soup", positions.clone(), &indices, None, [1.0; 4]).unwrap();
+        let corners = |t: usize| [positions[3 * t], positions[3 * t + 1], positions[3 * t + 2]];
+        let seed = next(count as u64) as usize;
+        let mut reached = vec![false; count];
+        reached[seed] = true;
+        let mut stack = vec![seed];
+        while let Some(t) = stack.pop() {
+            let around = corners(t);
+            for (u, seen) in reached.iter_mut().enumerate() {
+                if !*seen && around.iter().any(|p| corners(u).contains(p)) {
+                    *seen = true;
+                    stack.push(u);
+                }
+            }
+        }
+        let expected: Vec<u32> = (0..count as u32).filter(|&t| reached[t as usize]).collect();
+        assert_eq!(
+            linked_triangles(&mesh, &[seed as u32], Linking::Vertices),
+            expected
+        );
+    }
+}

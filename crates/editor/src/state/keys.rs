@@ -110,6 +110,11 @@ impl EditorState {
             Action::FrameAll => self.frame_all(pane),
             Action::ToggleSelectionMode => self.toggle_mode(),
             Action::ToggleSnapping => self.toggle_object_snapping(),
+            Action::SelectLinked => {
+                let point = self.hover_point(pane);
+                return self.select_linked_at(pane, point);
+            }
+            Action::GrowToLinked => return self.grow_to_linked(),
             Action::ToggleMaximised => self.toggle_maximised(pane),
             Action::View(kind) => self.set_view_kind(pane, kind),
             Action::FlipView => {

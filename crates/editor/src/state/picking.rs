@@ -280,6 +280,69 @@ impl EditorState {
         }
     }
 
+    /// Triangle mode: adds the connected part of the active node under a point (L) to the
+    /// triangle selection, one undo step. Returns whether a part was found.
+    pub fn select_linked_at(&mut self, pane: usize, point: DVec2) -> bool {
+        if self.mode != SelectionMode::Triangles {
+            return false;
+        }
+        let Some(active) = self.active_node() else {
+            return false;
+        };
+        let Some(ray) = self.ray(pane, point) else {
+            return false;
+        };
+        let options = self.pick_options(pane);
+        let Some(hit) = self.doc.scene.pick_node(active, &ray, &options) else {
+            return false;
+        };
+        self.select_linked_from(active, &[hit.triangle])
+    }
+
+    /// Triangle mode: grows the active node's triangle selection to whole connected parts
+    /// (Ctrl+L), one undo step. Returns whether anything was selected to grow from.
+    pub fn grow_to_linked(&mut self) -> bool {
+        if self.mode != SelectionMode::Triangles {
+            return false;
+        }
+        let Some(active) = self.active_node() else {
+            return false;
+        };
+        let seeds: Vec<u32> = self
+            .doc
+            .triangles
+            .get(active)
+            .map(|set| set.iter().collect())
+            .unwrap_or_default();
+        if seeds.is_empty() {
+            return false;
+        }
+        self.select_linked_from(active, &seeds)
+    }
+
+    fn select_linked_from(&mut self, node: NodeId, seeds: &[u32]) -> bool {
+        let Some(mesh) = self
+            .doc
+            .scene
+            .node(node)
+            .and_then(riss_scene::Node::mesh)
+            .and_then(|m| self.doc.scene.mesh(m))
+        else {
+            return false;
+        };
+        let linked = riss_scene::selection::linked_triangles(
+            mesh,
+            seeds,
+            riss_scene::selection::Linking::Vertices,
+        );
+        let before = self.doc.triangles.clone();
+        self.doc
+            .triangles
+            .apply(&self.doc.scene, node, &linked, SelectMode::Add);
+        self.record_triangle_selection(before);
+        true
+    }
+
     fn triangle_count(&self, node: NodeId) -> usize {
         self.doc
             .scene
