@@ -8,10 +8,10 @@ impl EditorState {
     pub fn hover(&mut self, pane: usize, point: DVec2) {
         // The tool first, so that the hover below sees the parts where they are now. Only
         // the tool's own pane moves it: other panes' points are another coordinate system.
-        // A snapped move follows the cursor in every pane.
-        self.update_snap_marker(pane, point);
+        // A snapped move follows the cursor in every pane; the marker's snap moves it.
+        let snap = self.update_snap_marker(pane, point);
         if self.tool.is_some() {
-            self.tool_update_in(pane, point);
+            self.tool_update_with(pane, point, snap);
         }
         let Some(ray) = self.ray(pane, point) else {
             self.hover = None;

@@ -112,23 +112,26 @@ impl EditorState {
         out
     }
 
-    /// Updates the snap marker for the cursor at a point of a pane: one snap query per
-    /// pointer move, and only while a point is wanted (a tool, measuring).
-    pub(super) fn update_snap_marker(&mut self, pane: usize, point: DVec2) {
+    /// Updates the snap marker for the cursor at a point of a pane and returns the snap:
+    /// the one snap query of a pointer move, made only while a point is wanted (a tool,
+    /// measuring).
+    pub(super) fn update_snap_marker(&mut self, pane: usize, point: DVec2) -> Option<ObjectSnap> {
         let wanted = self.tool.is_some() || self.measuring;
-        let marker = if wanted {
-            self.snap_at(pane, point).map(|snap| SnapMarker {
-                pane,
-                path: snap.node.and_then(|n| self.doc.scene.path(n)),
-                snap,
-            })
+        let snap = if wanted {
+            self.snap_at(pane, point)
         } else {
             None
         };
+        let marker = snap.clone().map(|snap| SnapMarker {
+            pane,
+            path: snap.node.and_then(|n| self.doc.scene.path(n)),
+            snap,
+        });
         if marker != self.snap_marker {
             self.snap_marker = marker;
             self.touch();
         }
+        snap
     }
 
     /// The snap shown now, if any.

@@ -96,17 +96,30 @@ impl EditorState {
     /// exactly onto the snapped point, in every pane; without a snap only the tool's own
     /// pane moves it (its cursor motion in that view plane), unless typed input decides.
     pub fn tool_update_in(&mut self, pane: usize, cursor: DVec2) {
+        let typed = self.tool.as_ref().is_some_and(|t| t.tool.is_typed());
+        let snap = if typed {
+            None
+        } else {
+            self.snap_at(pane, cursor)
+        };
+        self.tool_update_with(pane, cursor, snap);
+    }
+
+    /// [`EditorState::tool_update_in`] with the object snap at the cursor already found
+    /// (hovering found it for the marker).
+    pub(super) fn tool_update_with(
+        &mut self,
+        pane: usize,
+        cursor: DVec2,
+        snap: Option<riss_scene::snap::Snap>,
+    ) {
         let Some(active) = &self.tool else {
             return;
         };
         let tool_pane = active.pane;
         let typed = active.tool.is_typed();
         let is_move = active.tool.kind() == ToolKind::Move && !typed;
-        let snap = if typed {
-            None
-        } else {
-            self.snap_at(pane, cursor)
-        };
+        let snap = snap.filter(|_| !typed);
         let target = snap.as_ref().filter(|_| is_move).map(|s| s.world);
         if target.is_none() && pane != tool_pane {
             return;
