@@ -17,11 +17,12 @@ use riss_render::{
 use riss_scene::selection::TriangleSelection;
 use riss_scene::{MeshId, NodeId, Scene};
 
-/// The scene's meshes on the GPU, by mesh id. Meshes are uploaded once and shared by
-/// every node that draws them.
+/// The scene's meshes on the GPU, by mesh id, each with the [`riss_scene::Mesh::revision`]
+/// it was uploaded at. Meshes are uploaded once and shared by every node that draws them;
+/// a mesh whose revision moved on (vertices being dragged) is uploaded again.
 #[derive(Debug, Default)]
 pub struct GpuScene {
-    meshes: Vec<Option<GpuMesh>>,
+    meshes: Vec<Option<(u64, GpuMesh)>>,
 }
 
 impl GpuScene {
@@ -32,7 +33,7 @@ impl GpuScene {
         Ok(gpu)
     }
 
-    /// Uploads the meshes added since the last call (meshes are never changed in place).
+    /// Uploads the meshes added or changed since the last call.
     pub fn sync(&mut self, renderer: &Renderer, scene: &Scene) -> Result<(), RenderError> {
         self.sync_with_edges(renderer, scene, &mut HashMap::new())
     }
@@ -47,7 +48,11 @@ impl GpuScene {
     ) -> Result<(), RenderError> {
         for (id, mesh) in scene.meshes() {
             let index = id.index() as usize;
-            if self.meshes.get(index).is_some_and(Option::is_some) {
+            if self
+                .meshes
+                .get(index)
+                .is_some_and(|m| m.as_ref().is_some_and(|(r, _)| *r == mesh.revision()))
+            {
                 continue;
             }
             let data = MeshData {
@@ -62,7 +67,7 @@ impl GpuScene {
             if self.meshes.len() <= index {
                 self.meshes.resize(index + 1, None);
             }
-            self.meshes[index] = Some(uploaded);
+            self.meshes[index] = Some((mesh.revision(), uploaded));
         }
         Ok(())
     }
@@ -72,6 +77,7 @@ impl GpuScene {
         self.meshes
             .get(id.index() as usize)
             .and_then(Option::as_ref)
+            .map(|(_, mesh)| mesh)
     }
 }
 

@@ -31,6 +31,16 @@ pub enum Error {
     /// Saving or converting failed; the target file is unchanged.
     #[error(transparent)]
     Persist(#[from] riss_scene::persist::PersistError),
+    /// A step of `riss edit` could not be carried out; nothing was written.
+    #[error("step {step} ({text}): {why}; nothing written")]
+    EditStep {
+        /// The step's number, from 1.
+        step: usize,
+        /// The step as given.
+        text: String,
+        /// Why it failed.
+        why: String,
+    },
     /// `riss convert` options that do not fit the output format.
     #[error("{0}")]
     ConvertOption(String),

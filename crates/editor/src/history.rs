@@ -2,7 +2,7 @@
 //! step), after Fyrox's command stack: each [`Edit`] knows how to apply and revert itself.
 
 use riss_scene::selection::TriangleSelection;
-use riss_scene::{NodeId, RemovedSubtree, Scene, SceneError, Transform};
+use riss_scene::{MeshId, NodeId, RemovedSubtree, Scene, SceneError, Transform};
 
 /// What the editor edits: the scene, which nodes are selected, and which triangles.
 #[derive(Debug, Clone, Default)]
@@ -107,6 +107,25 @@ pub enum Edit {
         /// After.
         after: Vec<NodeId>,
     },
+    /// A node's geometry changed (triangles deleted or flipped, vertices moved), and
+    /// maybe new sibling nodes were made from it (separate, duplicate). Meshes are never
+    /// changed in place once an edit names them: the edit swaps mesh ids, so that nodes
+    /// sharing the old mesh keep it (copy on write) and undo is exact.
+    Geometry {
+        /// The edited node.
+        node: NodeId,
+        /// Its mesh before.
+        before: Option<MeshId>,
+        /// Its mesh after (`None`: every triangle was deleted or separated).
+        after: Option<MeshId>,
+        /// Nodes to make right after it: name and mesh.
+        pieces: Vec<(String, MeshId)>,
+        /// The ids the pieces got (filled when first applied; kept through undo and
+        /// redo, so later edits naming them stay valid).
+        created: Vec<NodeId>,
+        /// The pieces while undone.
+        removed: Option<Vec<RemovedSubtree>>,
+    },
     /// The triangle selection changed.
     Triangles {
         /// Before.
@@ -147,6 +166,43 @@ impl Edit {
                 *removed = Some(subtree);
                 Ok(())
             }
+            Edit::Geometry {
+                node,
+                before,
+                after,
+                pieces,
+                created,
+                removed,
+            } => {
+                doc.scene.set_node_mesh(*node, *after)?;
+                if pieces.is_empty() {
+                    return Ok(());
+                }
+                let made = match removed.take() {
+                    // Kept until restored, so a refused redo loses nothing.
+                    Some(subtrees) => match doc.scene.restore_many(subtrees.clone()) {
+                        Ok(()) => Ok(created.clone()),
+                        Err(e) => {
+                            *removed = Some(subtrees);
+                            Err(e)
+                        }
+                    },
+                    None => doc.scene.insert_siblings_after(
+                        *node,
+                        pieces.iter().map(|(n, m)| (n.clone(), Some(*m))).collect(),
+                    ),
+                };
+                match made {
+                    Ok(ids) => {
+                        *created = ids;
+                        Ok(())
+                    }
+                    Err(e) => {
+                        let _ = doc.scene.set_node_mesh(*node, *before);
+                        Err(e)
+                    }
+                }
+            }
             Edit::Selection { after, .. } => {
                 doc.selected = after.clone();
                 Ok(())
@@ -180,6 +236,21 @@ impl Edit {
                 }
                 doc.selected.clone_from(selected_before);
                 Ok(())
+            }
+            Edit::Geometry {
+                node,
+                before,
+                created,
+                removed,
+                ..
+            } => {
+                if doc.scene.node(*node).is_none() {
+                    return Err(SceneError::NoSuchNode(node.index()));
+                }
+                if !created.is_empty() && removed.is_none() {
+                    *removed = Some(doc.scene.remove_many(created)?);
+                }
+                doc.scene.set_node_mesh(*node, *before)
             }
             Edit::Selection { before, .. } => {
                 doc.selected = before.clone();
@@ -387,6 +458,15 @@ impl History {
             .rev()
             .find(|s| s.changes_scene())
             .map_or(0, |s| s.id)
+    }
+
+    /// The nodes the newest geometry edit made (in the open step, else the last step).
+    pub fn last_created(&self) -> Option<Vec<NodeId>> {
+        let step = self.open.as_ref().or(self.undo.last())?;
+        step.edits.iter().rev().find_map(|e| match e {
+            Edit::Geometry { created, .. } => Some(created.clone()),
+            _ => None,
+        })
     }
 
     /// Label of the step [`History::undo`] would undo.

@@ -73,8 +73,10 @@ pub enum Key {
     Digit(u8),
     /// `.` (numpad `.`: frame selected).
     Period,
-    /// `-` (negates a typed value).
+    /// `-` (negates a typed value; Ctrl: shrink the triangle selection).
     Minus,
+    /// `+` or `=` (Ctrl: grow the triangle selection).
+    Plus,
     /// Tab: object / triangle mode.
     Tab,
     /// Enter: confirm a transform.
@@ -238,6 +240,24 @@ pub enum Action {
     SelectLinked,
     /// Triangle mode: grow the selection to whole connected regions.
     GrowToLinked,
+    /// Triangle mode: add faces facing like the one under the cursor (anywhere in the
+    /// node, or only connected ones).
+    SelectSimilar {
+        /// Only faces connected to the one under the cursor through similar faces.
+        connected: bool,
+    },
+    /// Triangle mode: grow the selection by one ring.
+    GrowSelection,
+    /// Triangle mode: shrink the selection by one ring.
+    ShrinkSelection,
+    /// Triangle mode: the selected triangles become a new node.
+    Separate,
+    /// Every loose part of the active node becomes a node of its own.
+    SeparateLooseParts,
+    /// Triangle mode: copy the selected triangles into a new node.
+    DuplicateTriangles,
+    /// Triangle mode: reverse the winding and normals of the selected triangles.
+    FlipTriangles,
     /// Maximise the pane under the cursor, or back to four.
     ToggleMaximised,
     /// The pane shows this axis view.
@@ -334,9 +354,50 @@ pub const CONTROLS: &[Control] = &[
         ],
     },
     Control {
+        input: "Shift+G / Ctrl+Shift+G (triangle mode)",
+        does: "Add the faces facing like the one under the cursor (within the similarity angle) \
+               / only those connected to it",
+        bindings: &[
+            (
+                Chord::ctrl_shift(Key::Letter('g')),
+                Action::SelectSimilar { connected: true },
+            ),
+            (
+                Chord::shift(Key::Letter('g')),
+                Action::SelectSimilar { connected: false },
+            ),
+        ],
+    },
+    Control {
+        input: "Ctrl+plus / Ctrl+minus (triangle mode)",
+        does: "Grow / shrink the triangle selection by one ring",
+        bindings: &[
+            (Chord::ctrl(Key::Plus), Action::GrowSelection),
+            (Chord::ctrl(Key::Minus), Action::ShrinkSelection),
+        ],
+    },
+    Control {
+        input: "P / Shift+P",
+        does: "Separate the selected triangles into a new node / every loose part of the active \
+               node into a node of its own",
+        bindings: &[
+            (Chord::shift(Key::Letter('p')), Action::SeparateLooseParts),
+            (Chord::any(Key::Letter('p')), Action::Separate),
+        ],
+    },
+    Control {
+        input: "Shift+D / Alt+N (triangle mode)",
+        does: "Duplicate the selected triangles into a new node / flip their winding and normals",
+        bindings: &[
+            (Chord::shift(Key::Letter('d')), Action::DuplicateTriangles),
+            (Chord::alt(Key::Letter('n')), Action::FlipTriangles),
+        ],
+    },
+    Control {
         input: "G / R / S",
-        does: "Move / rotate / scale in the view plane; X/Y/Z lock an axis, type a value, \
-               Enter or click confirms, Esc or right click cancels",
+        does: "Move / rotate / scale in the view plane (triangle mode: the selected triangles' \
+               vertices); X/Y/Z lock an axis, type a value, Enter or click confirms, Esc or \
+               right click cancels",
         bindings: &[
             (Chord::plain(Key::Letter('g')), Action::Move),
             (Chord::plain(Key::Letter('r')), Action::Rotate),
@@ -381,7 +442,7 @@ pub const CONTROLS: &[Control] = &[
     },
     Control {
         input: "X / Delete",
-        does: "Delete the selected nodes",
+        does: "Delete the selected nodes (triangle mode: the selected triangles)",
         bindings: &[
             (Chord::any(Key::Letter('x')), Action::DeleteSelected),
             (Chord::any(Key::Delete), Action::DeleteSelected),

@@ -151,8 +151,12 @@ pub struct TransformTool {
     /// The base point of a move (B), world: a snapped target carries it onto the target,
     /// and typed absolute coordinates place it.
     base: Option<DVec3>,
-    /// Whether typed coordinates are in the first node's parent frame instead of world.
+    /// Whether typed coordinates are in the first node's parent frame (for points, in
+    /// [`TransformTool::points_frame`]) instead of world.
     typed_in_parent: bool,
+    /// For a tool on points: world_from_local of the node they belong to, the frame typed
+    /// coordinates use after L.
+    points_frame: Option<DAffine3>,
     /// The amount of the last [`TransformTool::update`], so that the status bar can
     /// show it without being handed the cursor again.
     last: Cell<Option<Amount>>,
@@ -225,7 +229,38 @@ impl TransformTool {
         if entries.is_empty() {
             return None;
         }
-        let pivot_in_world = bounds.center();
+        Some(Self::with_entries(
+            kind, entries, bounds, view, viewport, cursor,
+        ))
+    }
+
+    /// Starts a tool on points rather than nodes (the vertices of selected triangles):
+    /// the pivot is the centre of `bounds` (world), which is also the reference point a
+    /// snapped target carries unless a base point is picked. The caller applies
+    /// [`TransformTool::world_change`] to its points after every update.
+    pub fn begin_on_points(
+        kind: ToolKind,
+        bounds: DAabb,
+        view: &ViewState,
+        viewport: &Viewport,
+        cursor: DVec2,
+    ) -> Self {
+        Self::with_entries(kind, Vec::new(), bounds, view, viewport, cursor)
+    }
+
+    fn with_entries(
+        kind: ToolKind,
+        entries: Vec<Entry>,
+        bounds: DAabb,
+        view: &ViewState,
+        viewport: &Viewport,
+        cursor: DVec2,
+    ) -> Self {
+        let pivot_in_world = if bounds.is_empty() {
+            DVec3::ZERO
+        } else {
+            bounds.center()
+        };
 
         let camera = &view.camera;
         let (screen_right, screen_up, view_direction) = view.screen_axes().unwrap_or((
@@ -255,7 +290,7 @@ impl TransformTool {
             .filter(|_| !behind)
             .unwrap_or(centre);
 
-        Some(Self {
+        Self {
             kind,
             lock: AxisLock::Free,
             entries,
@@ -270,8 +305,42 @@ impl TransformTool {
             typed_negative: false,
             base: None,
             typed_in_parent: false,
+            points_frame: None,
             last: Cell::new(None),
-        })
+        }
+    }
+
+    /// For a tool on points: the frame (world_from_local of their node) that typed
+    /// coordinates are in after L toggles it.
+    pub fn set_points_frame(&mut self, world_from_local: DAffine3) {
+        self.points_frame = Some(world_from_local);
+    }
+
+    /// The world-space change of the last update (identity before the first): what the
+    /// tool does to every point it moves. A move is a translation; a rotation turns about
+    /// the pivot; a scale scales about it (along the locked axis only, when locked).
+    pub fn world_change(&self) -> DAffine3 {
+        let pivot = self.pivot_in_world;
+        match self.last.get() {
+            None => DAffine3::IDENTITY,
+            Some(Amount::Move(delta)) => DAffine3::from_translation(delta),
+            Some(Amount::Rotate(degrees)) => about(
+                pivot,
+                DMat3::from_quat(DQuat::from_axis_angle(
+                    self.rotation_axis(),
+                    degrees.to_radians(),
+                )),
+            ),
+            Some(Amount::Scale(factor)) => match self.lock.axis() {
+                None => about(pivot, DMat3::from_diagonal(DVec3::splat(factor))),
+                Some(axis) => about(
+                    pivot,
+                    DMat3::IDENTITY
+                        + DMat3::from_cols(axis * axis.x, axis * axis.y, axis * axis.z)
+                            * (factor - 1.0),
+                ),
+            },
+        }
     }
 
     /// Move, rotate or scale.
@@ -479,11 +548,14 @@ impl TransformTool {
         {
             // In the parent frame: a position of the parent's space, or a displacement
             // along its axes (scaled by it), taken to world.
-            let world_from_parent = self
-                .entries
-                .first()
-                .filter(|_| self.typed_in_parent)
-                .map_or(DAffine3::IDENTITY, |e| e.parent_from_world.inverse());
+            let world_from_parent = match (self.typed_in_parent, self.points_frame) {
+                (false, _) => DAffine3::IDENTITY,
+                (true, Some(frame)) => frame,
+                (true, None) => self
+                    .entries
+                    .first()
+                    .map_or(DAffine3::IDENTITY, |e| e.parent_from_world.inverse()),
+            };
             let delta = if relative {
                 world_from_parent.transform_vector3(v)
             } else {

@@ -157,3 +157,81 @@ pub(crate) fn traverse_boxes(
         }
     );
 }
+
+/// Refits `bvh` to new primitive boxes (`primitive_box(i)` for primitive `i`), keeping its
+/// tree: every node's box and quantised child boxes are recomputed bottom-up, as obvhs's
+/// conversion quantises them (child boxes rounded outwards, so the refitted tree still
+/// bounds every primitive). `false` (and `bvh` unchanged in meaning, to be rebuilt) when a
+/// box is not finite or too large to build safely.
+///
+/// A refit costs one pass over the nodes and the primitives; its quality drops as the
+/// primitives move away from the positions the tree was built for, which is why a drag
+/// refits and its commit rebuilds.
+pub(crate) fn refit_cwbvh(bvh: &mut CwBvh, primitive_box: impl Fn(u32) -> BvhAabb) -> bool {
+    const SCALE: f32 = 255.0;
+    let mut node_boxes = vec![BvhAabb::INVALID; bvh.nodes.len()];
+    // Children are stored after their parents (the conversion appends them), so reverse
+    // order visits every child before its parent.
+    for index in (0..bvh.nodes.len()).rev() {
+        let node = bvh.nodes[index];
+        let mut child_boxes = [BvhAabb::INVALID; 8];
+        for (child, slot) in child_boxes.iter_mut().enumerate() {
+            if node.is_child_empty(child) {
+                continue;
+            }
+            if node.is_leaf(child) {
+                let (start, count) = node.child_primitives(child);
+                for k in start..start + count {
+                    let primitive = bvh.primitive_indices[k as usize];
+                    let b = primitive_box(primitive);
+                    *slot = slot.union(&b);
+                }
+            } else {
+                let child_index = node.child_node_index(child) as usize;
+                if child_index <= index || child_index >= node_boxes.len() {
+                    return false;
+                }
+                *slot = node_boxes[child_index];
+            }
+        }
+        let total = child_boxes
+            .iter()
+            .fold(BvhAabb::INVALID, |acc, b| acc.union(b));
+        let in_range = |v: Vec3A| v.is_finite() && v.abs().max_element() <= MAX_BVH_COORDINATE;
+        if !(in_range(total.min) && in_range(total.max)) {
+            return false;
+        }
+        let extent = ((total.max - total.min).max(Vec3A::splat(1e-20)) / SCALE)
+            .log2()
+            .ceil()
+            .exp2();
+        let reciprocal = 1.0 / extent;
+        let mut updated = node;
+        updated.p = total.min.into();
+        updated.e = [extent.x, extent.y, extent.z].map(|c| (c.to_bits() >> 23) as u8);
+        for (child, b) in child_boxes.iter().enumerate() {
+            if node.is_child_empty(child) {
+                continue;
+            }
+            let low = ((b.min - total.min) * reciprocal)
+                .floor()
+                .clamp(Vec3A::ZERO, Vec3A::splat(SCALE));
+            let high = ((b.max - total.min) * reciprocal)
+                .ceil()
+                .clamp(Vec3A::ZERO, Vec3A::splat(SCALE));
+            updated.child_min_x[child] = low.x as u8;
+            updated.child_min_y[child] = low.y as u8;
+            updated.child_min_z[child] = low.z as u8;
+            updated.child_max_x[child] = high.x as u8;
+            updated.child_max_y[child] = high.y as u8;
+            updated.child_max_z[child] = high.z as u8;
+        }
+        bvh.nodes[index] = updated;
+        node_boxes[index] = total;
+    }
+    if let Some(root) = node_boxes.first() {
+        bvh.total_aabb = *root;
+    }
+    bvh.exact_node_aabbs = None;
+    true
+}

@@ -11,6 +11,10 @@
 //!   local frame and report the hit in local and world coordinates ([`Hit`]).
 //! - [`Scene::snap`] finds object snaps (vertices, midpoints, edges, faces, origins, ...)
 //!   near the cursor of a view through both BVH levels ([`snap`]).
+//! - Triangle work ([`Mesh::subset`], [`Mesh::flipped`], [`Mesh::move_vertices`] with a
+//!   refitted BVH; [`Scene::insert_siblings_after`] and [`Scene::remove_many`] for separate and
+//!   duplicate) and how triangles
+//!   connect ([`topology`]: loose parts, similar faces, grow and shrink).
 //! - Importers for OBJ, glTF, STL and PLY ([`import`]), triangle selection
 //!   ([`selection`]), and saving: glTF/GLB scene files, OBJ, STL and PLY export,
 //!   crash-safe writes and autosave
@@ -19,12 +23,14 @@
 mod bvh;
 pub mod import;
 mod mesh;
+mod mesh_edit;
 mod panics;
 pub mod persist;
 mod pick;
 mod scene;
 pub mod selection;
 pub mod snap;
+pub mod topology;
 mod transform;
 
 pub use mesh::{Mesh, compute_vertex_normals};

@@ -1,5 +1,7 @@
 //! Triangle meshes in local coordinates, each with its bounding box and BVH.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use glam::{DVec3, Vec3, Vec3A};
 use obvhs::{aabb::Aabb as BvhAabb, cwbvh::CwBvh, ray::Ray as BvhRay};
 use riss_math::{Aabb, Ray, TriangleHit, WatertightRay};
@@ -11,15 +13,26 @@ use crate::bvh::{build_cwbvh, bvh_direction};
 const BRUTE_FORCE_TRIANGLES: usize = 8;
 
 /// A triangle mesh: f32 positions in local space, triangles as index triples, optional
-/// normals, a colour; with its local bounding box and a BVH built once.
+/// normals, a colour; with its local bounding box and a BVH built once (refitted when
+/// vertices move, see [`Mesh::move_vertices`]).
+#[derive(Clone)]
 pub struct Mesh {
-    name: String,
-    positions: Vec<Vec3>,
-    triangles: Vec<[u32; 3]>,
-    normals: Option<Vec<Vec3>>,
-    color: [f32; 4],
-    local_aabb: Aabb,
-    bvh: Option<CwBvh>,
+    pub(crate) name: String,
+    pub(crate) positions: Vec<Vec3>,
+    pub(crate) triangles: Vec<[u32; 3]>,
+    pub(crate) normals: Option<Vec<Vec3>>,
+    pub(crate) color: [f32; 4],
+    pub(crate) local_aabb: Aabb,
+    pub(crate) bvh: Option<CwBvh>,
+    pub(crate) revision: u64,
+}
+
+/// Source of [`Mesh::revision`] numbers: one per content, process-wide.
+static NEXT_REVISION: AtomicU64 = AtomicU64::new(1);
+
+/// A revision number no mesh content has had yet.
+pub(crate) fn next_revision() -> u64 {
+    NEXT_REVISION.fetch_add(1, Ordering::Relaxed)
 }
 
 impl std::fmt::Debug for Mesh {
@@ -76,42 +89,67 @@ impl Mesh {
             .chunks_exact(3)
             .map(|t| [t[0], t[1], t[2]])
             .collect();
-        let local_aabb = Aabb::from_points(
-            triangles
-                .iter()
-                .flat_map(|t| t.iter().map(|&i| positions[i as usize])),
-        );
+        Ok(Self::from_valid(name, positions, triangles, normals, color))
+    }
+
+    /// A mesh from parts already known to be valid (finite positions, indices in range,
+    /// one normal per position): computes its box and builds its BVH.
+    pub(crate) fn from_valid(
+        name: String,
+        positions: Vec<Vec3>,
+        triangles: Vec<[u32; 3]>,
+        normals: Option<Vec<Vec3>>,
+        color: [f32; 4],
+    ) -> Self {
         let mut mesh = Self {
             name,
             positions,
             triangles,
             normals,
             color,
-            local_aabb,
+            local_aabb: Aabb::EMPTY,
             bvh: None,
+            revision: next_revision(),
         };
+        mesh.local_aabb = mesh.used_vertices_box();
         mesh.bvh = mesh.build_bvh();
-        Ok(mesh)
+        mesh
     }
 
-    fn build_bvh(&self) -> Option<CwBvh> {
+    /// The box of the vertices that triangles use.
+    pub(crate) fn used_vertices_box(&self) -> Aabb {
+        Aabb::from_points(
+            self.triangles
+                .iter()
+                .flat_map(|t| t.iter().map(|&i| self.positions[i as usize])),
+        )
+    }
+
+    /// The padding every triangle box of the BVH gets (see [`Mesh::build_bvh`]).
+    pub(crate) fn bvh_padding(&self) -> Vec3 {
+        Vec3::splat((self.local_aabb.size().max_element() * 1e-5).max(1e-6))
+    }
+
+    /// The padded box of one triangle, as the BVH holds it.
+    pub(crate) fn triangle_box(&self, triangle: usize, padding: Vec3) -> BvhAabb {
+        let [a, b, c] = self.triangles[triangle];
+        let (a, b, c) = (self.vertex(a), self.vertex(b), self.vertex(c));
+        BvhAabb::new(
+            (a.min(b).min(c) - padding).into(),
+            (a.max(b).max(c) + padding).into(),
+        )
+    }
+
+    pub(crate) fn build_bvh(&self) -> Option<CwBvh> {
         if self.triangles.len() <= BRUTE_FORCE_TRIANGLES {
             return None;
         }
         // obvhs quantises child boxes relative to their parent's extent; a box with no
         // extent on an axis (any flat, axis-aligned mesh) breaks that and rays miss.
         // Padding every triangle box by a tiny fraction of the mesh keeps boxes solid.
-        let padding = Vec3::splat((self.local_aabb.size().max_element() * 1e-5).max(1e-6));
-        let boxes: Vec<BvhAabb> = self
-            .triangles
-            .iter()
-            .map(|&[a, b, c]| {
-                let (a, b, c) = (self.vertex(a), self.vertex(b), self.vertex(c));
-                BvhAabb::new(
-                    (a.min(b).min(c) - padding).into(),
-                    (a.max(b).max(c) + padding).into(),
-                )
-            })
+        let padding = self.bvh_padding();
+        let boxes: Vec<BvhAabb> = (0..self.triangles.len())
+            .map(|t| self.triangle_box(t, padding))
             .collect();
         let mut bvh = build_cwbvh(&boxes, 3)?;
         // The conversion reserves a node per primitive; keep only what is used.
@@ -143,6 +181,13 @@ impl Mesh {
     /// Linear RGBA colour.
     pub fn color(&self) -> [f32; 4] {
         self.color
+    }
+
+    /// A number that changes whenever the mesh's content does (new meshes and every
+    /// in-place vertex move get a new one): what a renderer compares to know it must
+    /// upload again.
+    pub fn revision(&self) -> u64 {
+        self.revision
     }
 
     /// Number of triangles.

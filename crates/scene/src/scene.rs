@@ -1,5 +1,6 @@
 //! The node arena, its cached world transforms and boxes, and the top-level BVH.
 
+use std::collections::HashMap;
 use std::sync::Arc;
 
 use glam::{DAffine3, DVec3, Vec3A};
@@ -62,6 +63,29 @@ pub struct Node {
 }
 
 impl Node {
+    /// A node not yet placed: its world data are computed by the scene's refresh.
+    fn fresh(
+        name: String,
+        parent: Option<NodeId>,
+        local: Transform,
+        mesh: Option<MeshId>,
+        visible: bool,
+    ) -> Self {
+        Node {
+            name,
+            parent,
+            children: Vec::new(),
+            visible,
+            local,
+            mesh,
+            world_from_local: DAffine3::IDENTITY,
+            local_from_world: Some(DAffine3::IDENTITY),
+            effectively_visible: visible,
+            world_aabb: DAabb::EMPTY,
+            subtree_aabb: DAabb::EMPTY,
+        }
+    }
+
     /// The node's name.
     pub fn name(&self) -> &str {
         &self.name
@@ -264,19 +288,8 @@ impl Scene {
             Some(p) => self.node_mut(p)?.children.push(id),
             None => self.roots.push(id),
         }
-        self.nodes.push(Some(Node {
-            name,
-            parent,
-            children: Vec::new(),
-            visible,
-            local: transform,
-            mesh,
-            world_from_local: DAffine3::IDENTITY,
-            local_from_world: Some(DAffine3::IDENTITY),
-            effectively_visible: visible,
-            world_aabb: DAabb::EMPTY,
-            subtree_aabb: DAabb::EMPTY,
-        }));
+        self.nodes
+            .push(Some(Node::fresh(name, parent, transform, mesh, visible)));
         Ok(id)
     }
 
@@ -475,6 +488,22 @@ impl Scene {
         let parent = self.get(id)?.parent;
         let index = self.child_index(id).unwrap_or(0);
         self.detach(id)?;
+        let nodes = self.take_subtree(id);
+        if let Some(p) = parent {
+            self.refresh_ancestors(p);
+        }
+        self.rebuild_top_level();
+        Ok(RemovedSubtree {
+            root: id,
+            parent,
+            index,
+            nodes,
+        })
+    }
+
+    /// Takes `id` and its descendants out of the arena (parents first); the caller has
+    /// detached `id` from its siblings.
+    fn take_subtree(&mut self, id: NodeId) -> Vec<(NodeId, Node)> {
         let mut nodes = Vec::new();
         let mut stack = vec![id];
         while let Some(current) = stack.pop() {
@@ -487,16 +516,7 @@ impl Scene {
                 nodes.push((current, node));
             }
         }
-        if let Some(p) = parent {
-            self.refresh_ancestors(p);
-        }
-        self.rebuild_top_level();
-        Ok(RemovedSubtree {
-            root: id,
-            parent,
-            index,
-            nodes,
-        })
+        nodes
     }
 
     /// Puts a removed subtree back where it was: same ids, same place among its
@@ -571,6 +591,252 @@ impl Scene {
         }
         self.rebuild_top_level();
         Ok(())
+    }
+
+    /// Gives a node another mesh (or none); its box, its ancestors' and the top level
+    /// follow.
+    pub fn set_node_mesh(&mut self, id: NodeId, mesh: Option<MeshId>) -> Result<(), SceneError> {
+        if let Some(m) = mesh
+            && m.0 as usize >= self.meshes.len()
+        {
+            return Err(SceneError::NoSuchMesh(m.0));
+        }
+        self.node_mut(id)?.mesh = mesh;
+        self.refresh_subtree(id);
+        Ok(())
+    }
+
+    /// Drops the newest mesh when it is `id` and no node draws it (a vertex drag that was
+    /// cancelled leaves its working copy so); returns whether it did. Older meshes stay:
+    /// ids are indices and undo steps name them.
+    pub fn discard_mesh(&mut self, id: MeshId) -> bool {
+        let last = self.meshes.len().checked_sub(1);
+        if last != Some(id.0 as usize) || !self.mesh_users(id).is_empty() {
+            return false;
+        }
+        self.meshes.pop();
+        true
+    }
+
+    /// The live nodes that draw `mesh`, in id order.
+    pub fn mesh_users(&self, mesh: MeshId) -> Vec<NodeId> {
+        self.nodes()
+            .filter(|(_, n)| n.mesh == Some(mesh))
+            .map(|(id, _)| id)
+            .collect()
+    }
+
+    /// Changes a mesh in place through `edit` (a vertex drag moving the vertices of a
+    /// mesh made for it): a snapshot of the scene taken before keeps the old mesh (it is
+    /// copied when shared). The boxes of every node drawing it, their ancestors' and the
+    /// top level follow. What `edit` returns is passed on; an error of `edit` must leave
+    /// the mesh as it was ([`Mesh::move_vertices`] does).
+    pub fn edit_mesh<T>(
+        &mut self,
+        id: MeshId,
+        edit: impl FnOnce(&mut Mesh) -> Result<T, SceneError>,
+    ) -> Result<T, SceneError> {
+        let mesh = self
+            .meshes
+            .get_mut(id.0 as usize)
+            .ok_or(SceneError::NoSuchMesh(id.0))?;
+        let result = edit(Arc::make_mut(mesh))?;
+        let users = self.mesh_users(id);
+        for &user in &users {
+            self.recompute_world(user);
+        }
+        for &user in &users {
+            if let Some(p) = self.node(user).and_then(|n| n.parent) {
+                self.refresh_ancestors(p);
+            }
+        }
+        self.rebuild_top_level();
+        Ok(result)
+    }
+
+    /// Inserts new nodes right after `sibling` among its siblings, in the order given,
+    /// each with `sibling`'s parent, local transform and visibility, a name and a mesh
+    /// (separate, duplicate). One refresh for all of them, however many.
+    pub fn insert_siblings_after(
+        &mut self,
+        sibling: NodeId,
+        pieces: Vec<(String, Option<MeshId>)>,
+    ) -> Result<Vec<NodeId>, SceneError> {
+        let node = self.get(sibling)?;
+        let (parent, local, visible) = (node.parent, node.local, node.visible);
+        if let Some((_, Some(m))) = pieces
+            .iter()
+            .find(|(_, m)| m.is_some_and(|m| m.0 as usize >= self.meshes.len()))
+        {
+            return Err(SceneError::NoSuchMesh(m.0));
+        }
+        let at = self.child_index(sibling).unwrap_or(0) + 1;
+        let mut ids = Vec::with_capacity(pieces.len());
+        for (name, mesh) in pieces {
+            let id = NodeId(self.nodes.len() as u32);
+            self.nodes
+                .push(Some(Node::fresh(name, parent, local, mesh, visible)));
+            ids.push(id);
+        }
+        let siblings = match parent {
+            Some(p) => &mut self.node_mut(p)?.children,
+            None => &mut self.roots,
+        };
+        let at = at.min(siblings.len());
+        siblings.splice(at..at, ids.iter().copied());
+        for &id in &ids {
+            self.recompute_world(id);
+        }
+        if let Some(p) = parent {
+            self.refresh_ancestors(p);
+        }
+        self.rebuild_top_level();
+        Ok(ids)
+    }
+
+    /// Removes several nodes with their subtrees, with one refresh for all (undoing a
+    /// separate into 100,000 parts must not rebuild the top level 100,000 times). Each
+    /// returned subtree remembers its position in its sibling list as it was before the
+    /// call, so [`Scene::restore_many`] puts them all back exactly. Ids that are not live,
+    /// or lie under another listed id, are refused before anything changes.
+    pub fn remove_many(&mut self, ids: &[NodeId]) -> Result<Vec<RemovedSubtree>, SceneError> {
+        let listed: std::collections::HashSet<NodeId> = ids.iter().copied().collect();
+        for &id in ids {
+            let mut above = self.get(id)?.parent;
+            while let Some(p) = above {
+                if listed.contains(&p) {
+                    return Err(SceneError::NoSuchNode(id.0));
+                }
+                above = self.node(p).and_then(|n| n.parent);
+            }
+        }
+        if listed.len() != ids.len() {
+            return Err(SceneError::NoSuchNode(
+                ids.iter()
+                    .find(|id| ids.iter().filter(|o| o == id).count() > 1)
+                    .map_or(0, |id| id.0),
+            ));
+        }
+        // Positions in each sibling list before anything is detached.
+        let mut removed = Vec::with_capacity(ids.len());
+        let mut parents = std::collections::HashSet::new();
+        for &id in ids {
+            let parent = self.get(id)?.parent;
+            let index = self.child_index(id).unwrap_or(0);
+            parents.insert(parent);
+            removed.push(RemovedSubtree {
+                root: id,
+                parent,
+                index,
+                nodes: Vec::new(),
+            });
+        }
+        for parent in &parents {
+            match parent {
+                Some(p) => self.node_mut(*p)?.children.retain(|c| !listed.contains(c)),
+                None => self.roots.retain(|c| !listed.contains(c)),
+            }
+        }
+        for subtree in &mut removed {
+            subtree.nodes = self.take_subtree(subtree.root);
+        }
+        for p in parents.into_iter().flatten() {
+            self.refresh_ancestors(p);
+        }
+        self.rebuild_top_level();
+        Ok(removed)
+    }
+
+    /// Puts back what [`Scene::remove_many`] removed: same ids, same positions among
+    /// their siblings, one refresh. Refused, changing nothing, when a parent is gone or a
+    /// slot is taken.
+    pub fn restore_many(&mut self, removed: Vec<RemovedSubtree>) -> Result<(), SceneError> {
+        for subtree in &removed {
+            if let Some(p) = subtree.parent {
+                self.get(p)?;
+            }
+            if let Some((id, _)) = subtree
+                .nodes
+                .iter()
+                .find(|(id, _)| !matches!(self.nodes.get(id.0 as usize), Some(None)))
+            {
+                return Err(SceneError::NoSuchNode(id.0));
+            }
+        }
+        let mut by_parent: HashMap<Option<NodeId>, Vec<(usize, NodeId)>> = HashMap::new();
+        let mut roots = Vec::with_capacity(removed.len());
+        for subtree in removed {
+            by_parent
+                .entry(subtree.parent)
+                .or_default()
+                .push((subtree.index, subtree.root));
+            roots.push(subtree.root);
+            for (id, node) in subtree.nodes {
+                self.nodes[id.0 as usize] = Some(node);
+            }
+        }
+        for (parent, mut back) in by_parent {
+            back.sort_unstable();
+            let siblings = match parent {
+                Some(p) => &mut self.node_mut(p)?.children,
+                None => &mut self.roots,
+            };
+            // Merge: each restored node takes its old position; the others fill the rest
+            // in their order.
+            let staying = std::mem::take(siblings);
+            let mut staying = staying.into_iter();
+            let mut merged = Vec::with_capacity(staying.len() + back.len());
+            for (index, id) in back {
+                while merged.len() < index {
+                    match staying.next() {
+                        Some(s) => merged.push(s),
+                        None => break,
+                    }
+                }
+                merged.push(id);
+            }
+            merged.extend(staying);
+            *siblings = merged;
+        }
+        let mut parents = std::collections::HashSet::new();
+        for &root in &roots {
+            self.recompute_world(root);
+            parents.insert(self.node(root).and_then(|n| n.parent));
+        }
+        for p in parents.into_iter().flatten() {
+            self.refresh_ancestors(p);
+        }
+        self.rebuild_top_level();
+        Ok(())
+    }
+
+    /// `count` node names made from `base` that no live node has and that differ from
+    /// each other, after Blender: `base` itself when it is free, then `stem.001`,
+    /// `stem.002`, ... where `stem` is `base` without a `.NNN` suffix of its own.
+    pub fn unique_names(&self, base: &str, count: usize) -> Vec<String> {
+        let taken: std::collections::HashSet<&str> =
+            self.nodes().map(|(_, n)| n.name.as_str()).collect();
+        let stem = match base.rsplit_once('.') {
+            Some((stem, digits))
+                if digits.len() >= 3 && digits.bytes().all(|b| b.is_ascii_digit()) =>
+            {
+                stem
+            }
+            _ => base,
+        };
+        let mut out = Vec::with_capacity(count);
+        if count > 0 && !taken.contains(base) {
+            out.push(base.to_owned());
+        }
+        let mut number = 1u64;
+        while out.len() < count {
+            let name = format!("{stem}.{number:03}");
+            if !taken.contains(name.as_str()) && name != base {
+                out.push(name);
+            }
+            number += 1;
+        }
+        out
     }
 
     /// The box of every effectively visible node, in world space (EMPTY for none).

@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 use glam::{DVec2, DVec4};
 use riss_math::{Camera, DepthRange, Ray, Viewport};
 
+use crate::topology::{Regions, vertex_regions, welded_vertex_ids};
 use crate::{NodeId, PickOptions, Scene};
 
 /// A set of triangle indices of one mesh, as a bit set (1 bit per triangle).
@@ -447,63 +448,15 @@ pub enum Linking {
     EdgesWithin(f64),
 }
 
-/// A vertex position as exact bits (-0.0 taken as 0.0), so that positions OBJ and STL
-/// repeat weld into one vertex and nothing else does.
-fn weld_key(p: glam::Vec3) -> [u32; 3] {
-    [p.x + 0.0, p.y + 0.0, p.z + 0.0].map(f32::to_bits)
-}
-
-/// Union-find over triangle indices.
-struct Regions(Vec<u32>);
-
-impl Regions {
-    fn find(&mut self, mut t: u32) -> u32 {
-        while self.0[t as usize] != t {
-            let up = self.0[self.0[t as usize] as usize];
-            self.0[t as usize] = up;
-            t = up;
-        }
-        t
-    }
-
-    fn union(&mut self, a: u32, b: u32) {
-        let (a, b) = (self.find(a), self.find(b));
-        if a != b {
-            let (low, high) = (a.min(b), a.max(b));
-            self.0[high as usize] = low;
-        }
-    }
-}
-
 /// The triangles of `mesh` connected to any of `seeds` (seeds out of range are ignored),
 /// in increasing order, the seeds included. Vertices are welded by exact position.
 pub fn linked_triangles(mesh: &crate::Mesh, seeds: &[u32], linking: Linking) -> Vec<u32> {
     let triangles = mesh.triangles();
-    let positions = mesh.positions();
-    let mut welded: std::collections::HashMap<[u32; 3], u32> = std::collections::HashMap::new();
-    let ids: Vec<u32> = positions
-        .iter()
-        .map(|&p| {
-            let next = welded.len() as u32;
-            *welded.entry(weld_key(p)).or_insert(next)
-        })
-        .collect();
-    let mut regions = Regions((0..triangles.len() as u32).collect());
-    match linking {
-        Linking::Vertices => {
-            let mut first: Vec<u32> = vec![u32::MAX; welded.len()];
-            for (t, tri) in triangles.iter().enumerate() {
-                for &v in tri {
-                    let w = ids[v as usize] as usize;
-                    if first[w] == u32::MAX {
-                        first[w] = t as u32;
-                    } else {
-                        regions.union(first[w], t as u32);
-                    }
-                }
-            }
-        }
+    let (ids, welded_count) = welded_vertex_ids(mesh.positions());
+    let mut regions = match linking {
+        Linking::Vertices => vertex_regions(mesh, &ids, welded_count),
         Linking::EdgesWithin(degrees) => {
+            let mut regions = Regions::new(triangles.len());
             let cos_limit = degrees.to_radians().cos();
             let normal = |t: usize| {
                 let [a, b, c] = mesh.triangle_vertices(t);
@@ -527,8 +480,9 @@ pub fn linked_triangles(mesh: &crate::Mesh, seeds: &[u32], linking: Linking) -> 
                     }
                 }
             }
+            regions
         }
-    }
+    };
     let wanted: std::collections::HashSet<u32> = seeds
         .iter()
         .filter(|&&s| (s as usize) < triangles.len())

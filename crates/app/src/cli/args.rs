@@ -23,6 +23,9 @@ Subcommands (`riss [FILE]` without one opens the editor window):
       the starting views headless to a PNG (all: front, side / top, persp)
   riss snap SCENE --view VIEW --size WxH --pixel=X,Y [--pixel=...]... [--tolerance PX] [--kinds vertex,midpoint,...] [--section DEPTH]
       one JSON line per pixel: the object snap nearest it (kind, node, world and local point)
+  riss edit IN --out OUT [--node PATH] [--select-triangles LIST] [--select-linked T] [--select-box VIEW WxH X0,Y0,X1,Y1]
+            [--delete] [--separate NAME] [--separate-loose] [--duplicate NAME] [--flip] [--move DX,DY,DZ]...
+      steps applied in order, as the editor does them; the result written to OUT
   riss help [SUBCOMMAND]
 SCENE is an .obj, .gltf, .glb or .stl file; '-' or 'default' is the built-in default scene.
 ";
@@ -48,7 +51,7 @@ fn existing_file(text: &str) -> Result<PathBuf, String> {
         Ok(path)
     } else {
         Err(format!(
-            "no such file, and no subcommand {text:?} (subcommands: info, pick, convert, render, snap)"
+            "no such file, and no subcommand {text:?} (subcommands: info, pick, convert, render, snap, edit)"
         ))
     }
 }
@@ -66,6 +69,136 @@ pub enum Command {
     Render(RenderArgs),
     /// Object snaps at view pixels; one JSON line per pixel.
     Snap(SnapArgs),
+    /// Edit a scene's triangles and nodes by steps applied in order, and write the result.
+    Edit(EditArgs),
+}
+
+/// Arguments of `riss edit`: the steps are options that may repeat; [`parse`] puts them
+/// in the order they were given ([`EditArgs::steps`]).
+#[derive(Debug, Clone, Args)]
+pub struct EditArgs {
+    /// The scene to read (.obj, .gltf, .glb, .stl, .ply; '-' or 'default' for the default
+    /// scene).
+    pub input: String,
+    /// The file to write, in any format riss saves (.glb, .gltf, .obj, .stl, .ply, by the
+    /// extension; world coordinates for OBJ, STL and PLY). Nothing is written when a step
+    /// fails.
+    #[arg(long, value_name = "OUT")]
+    pub out: PathBuf,
+    /// Step: make the node at PATH (as `riss info` prints it, e.g. `root/arm`) the active
+    /// one, in object mode.
+    #[arg(long = "node", value_name = "PATH", action = clap::ArgAction::Append)]
+    pub nodes: Vec<String>,
+    /// Step: select exactly these triangles of the active node (`0-99,120`, or `all`),
+    /// in triangle mode.
+    #[arg(long = "select-triangles", value_name = "LIST", action = clap::ArgAction::Append)]
+    pub select_triangles: Vec<String>,
+    /// Step: add the connected part (vertices welded by position) containing TRIANGLE.
+    #[arg(long = "select-linked", value_name = "TRIANGLE", action = clap::ArgAction::Append)]
+    pub select_linked: Vec<u32>,
+    /// Step: box select the active node's triangles in a view (VIEW WxH X0,Y0,X1,Y1, the
+    /// view framed as `riss pick` frames it), as the editor does: triangles touching the
+    /// box that are visible in the view.
+    #[arg(long = "select-box", num_args = 3, value_names = ["VIEW", "WxH", "X0,Y0,X1,Y1"], action = clap::ArgAction::Append)]
+    pub select_box: Vec<String>,
+    /// Step: delete the selected triangles.
+    #[arg(long, num_args = 0, default_missing_value = "true", action = clap::ArgAction::Append)]
+    pub delete: Vec<bool>,
+    /// Step: the selected triangles become a new node NAME (made unique) after the active one.
+    #[arg(long, value_name = "NAME", action = clap::ArgAction::Append)]
+    pub separate: Vec<String>,
+    /// Step: every loose part of the active node becomes a node of its own.
+    #[arg(long = "separate-loose", num_args = 0, default_missing_value = "true", action = clap::ArgAction::Append)]
+    pub separate_loose: Vec<bool>,
+    /// Step: copy the selected triangles into a new node NAME (made unique).
+    #[arg(long, value_name = "NAME", action = clap::ArgAction::Append)]
+    pub duplicate: Vec<String>,
+    /// Step: reverse the winding and normals of the selected triangles.
+    #[arg(long, num_args = 0, default_missing_value = "true", action = clap::ArgAction::Append)]
+    pub flip: Vec<bool>,
+    /// Step: move the selected triangles' vertices by DX,DY,DZ in the node's local frame
+    /// (in object mode: the selected node, along its parent's axes).
+    #[arg(long = "move", value_name = "DX,DY,DZ", value_parser = parse_vec3, allow_hyphen_values = true, action = clap::ArgAction::Append)]
+    pub moves: Vec<DVec3>,
+    /// The steps in the order given (filled by [`parse`]).
+    #[arg(skip)]
+    pub steps: Vec<EditStep>,
+}
+
+/// One step of `riss edit`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EditStep {
+    /// `--node PATH`.
+    Node(String),
+    /// `--select-triangles LIST`.
+    SelectTriangles(String),
+    /// `--select-linked TRIANGLE`.
+    SelectLinked(u32),
+    /// `--select-box VIEW WxH X0,Y0,X1,Y1`.
+    SelectBox {
+        /// The view.
+        view: String,
+        /// The viewport size.
+        size: String,
+        /// The corners.
+        corners: String,
+    },
+    /// `--delete`.
+    Delete,
+    /// `--separate NAME`.
+    Separate(String),
+    /// `--separate-loose`.
+    SeparateLoose,
+    /// `--duplicate NAME`.
+    Duplicate(String),
+    /// `--flip`.
+    Flip,
+    /// `--move DX,DY,DZ`.
+    Move(DVec3),
+}
+
+impl EditStep {
+    /// The step as typed, for messages (`--separate arm.001`).
+    pub fn describe(&self) -> String {
+        match self {
+            EditStep::Node(p) => format!("--node {p}"),
+            EditStep::SelectTriangles(l) => format!("--select-triangles {l}"),
+            EditStep::SelectLinked(t) => format!("--select-linked {t}"),
+            EditStep::SelectBox {
+                view,
+                size,
+                corners,
+            } => format!("--select-box {view} {size} {corners}"),
+            EditStep::Delete => "--delete".to_owned(),
+            EditStep::Separate(n) => format!("--separate {n}"),
+            EditStep::SeparateLoose => "--separate-loose".to_owned(),
+            EditStep::Duplicate(n) => format!("--duplicate {n}"),
+            EditStep::Flip => "--flip".to_owned(),
+            EditStep::Move(d) => format!("--move {},{},{}", d.x, d.y, d.z),
+        }
+    }
+}
+
+/// Parses `N` comma-separated finite numbers; `shape` names them for the error
+/// (`X,Y,Z`).
+pub fn parse_finite<const N: usize>(text: &str, shape: &str) -> Result<[f64; N], String> {
+    let refuse = || format!("{text:?} is not {N} finite numbers {shape}");
+    let parts: Vec<f64> = text
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| refuse())?;
+    let values: [f64; N] = parts.try_into().map_err(|_| refuse())?;
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(values)
+    } else {
+        Err(refuse())
+    }
+}
+
+/// Parses `X,Y,Z`.
+pub fn parse_vec3(text: &str) -> Result<DVec3, String> {
+    parse_finite::<3>(text, "X,Y,Z").map(DVec3::from_array)
 }
 
 /// Arguments of `riss snap`.
@@ -318,6 +451,11 @@ where
         order.sort_by_key(|&(at, _)| at);
         pick.order = order.into_iter().map(|(_, q)| q).collect();
     }
+    if let (Some(Command::Edit(edit)), Some(sub)) =
+        (&mut cli.command, matches.subcommand_matches("edit"))
+    {
+        edit.steps = edit_steps(edit, sub);
+    }
     Ok(cli)
 }
 
@@ -338,6 +476,66 @@ pub struct ConvertArgs {
     /// For STL and PLY output: write text instead of binary.
     #[arg(long)]
     pub ascii: bool,
+}
+
+/// The steps of `riss edit` in the order of their positions on the command line.
+fn edit_steps(edit: &EditArgs, sub: &clap::ArgMatches) -> Vec<EditStep> {
+    let mut order: Vec<(usize, EditStep)> = Vec::new();
+    // Only what the command line gave counts (not a default value's index).
+    let at = |id: &str| -> Vec<usize> {
+        if sub.value_source(id) != Some(clap::parser::ValueSource::CommandLine) {
+            return Vec::new();
+        }
+        sub.indices_of(id)
+            .map(Iterator::collect)
+            .unwrap_or_default()
+    };
+    for (i, path) in at("nodes").into_iter().zip(&edit.nodes) {
+        order.push((i, EditStep::Node(path.clone())));
+    }
+    for (i, list) in at("select_triangles")
+        .into_iter()
+        .zip(&edit.select_triangles)
+    {
+        order.push((i, EditStep::SelectTriangles(list.clone())));
+    }
+    for (i, &t) in at("select_linked").into_iter().zip(&edit.select_linked) {
+        order.push((i, EditStep::SelectLinked(t)));
+    }
+    // Three values per box: the index of each occurrence's first value.
+    let boxes = at("select_box");
+    for (k, values) in edit.select_box.chunks_exact(3).enumerate() {
+        if let Some(&i) = boxes.get(3 * k) {
+            order.push((
+                i,
+                EditStep::SelectBox {
+                    view: values[0].clone(),
+                    size: values[1].clone(),
+                    corners: values[2].clone(),
+                },
+            ));
+        }
+    }
+    for i in at("delete") {
+        order.push((i, EditStep::Delete));
+    }
+    for (i, name) in at("separate").into_iter().zip(&edit.separate) {
+        order.push((i, EditStep::Separate(name.clone())));
+    }
+    for i in at("separate_loose") {
+        order.push((i, EditStep::SeparateLoose));
+    }
+    for (i, name) in at("duplicate").into_iter().zip(&edit.duplicate) {
+        order.push((i, EditStep::Duplicate(name.clone())));
+    }
+    for i in at("flip") {
+        order.push((i, EditStep::Flip));
+    }
+    for (i, &d) in at("moves").into_iter().zip(&edit.moves) {
+        order.push((i, EditStep::Move(d)));
+    }
+    order.sort_by_key(|(i, _)| *i);
+    order.into_iter().map(|(_, step)| step).collect()
 }
 
 /// Which views `riss render` draws.

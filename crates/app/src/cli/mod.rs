@@ -1,4 +1,5 @@
-//! The command line: `riss info`, `riss pick`, `riss convert` and `riss render`.
+//! The command line: `riss info`, `riss pick`, `riss convert`, `riss render`, `riss snap`
+//! and `riss edit`.
 //!
 //! ```text
 //! riss info [SCENE] [--json]
@@ -7,7 +8,14 @@
 //! riss pick SCENE --view VIEW --size WxH --pixel=X,Y [--pixel=...]... --gpu
 //! riss render SCENE --out FILE.png [--view all|VIEW] [--size WxH] [--mode shaded|wireframe|xray]
 //! riss snap SCENE --view VIEW --size WxH --pixel=X,Y [--pixel=...]... [--tolerance PX] [--kinds K,...] [--section DEPTH]
+//! riss edit IN --out OUT [--node PATH] [--select-triangles LIST] [--select-linked T]
+//!           [--select-box VIEW WxH X0,Y0,X1,Y1] [--delete] [--separate NAME] [--separate-loose]
+//!           [--duplicate NAME] [--flip] [--move DX,DY,DZ]...
 //! ```
+//!
+//! `edit` applies its steps in the order given, through the editor's own actions
+//! ([`edit`]); a failing step (no such node, an index out of range) is an error naming it,
+//! and nothing is written.
 //!
 //! `snap` prints, per pixel, `{"query": {..as pick..}, "snap": null | {"kind": "vertex",
 //! "node": "path", "triangle": 7, "world": [..], "local": [..], "pixel": [x, y],
@@ -45,6 +53,7 @@
 
 mod args;
 mod convert;
+mod edit;
 mod info;
 mod pick;
 mod render;
@@ -54,11 +63,12 @@ use std::ffi::OsString;
 use std::io::Write;
 
 pub use args::{
-    Cli, Command, ConvertArgs, InfoArgs, ModeArg, PickArgs, PixelArg, QueryRef, RenderArgs,
-    SUBCOMMAND_HINT, ShadingArg, SizeArg, SnapArgs, ViewChoice, parse, parse_pixel, parse_ray,
-    parse_size, parse_view_choice,
+    Cli, Command, ConvertArgs, EditArgs, EditStep, InfoArgs, ModeArg, PickArgs, PixelArg, QueryRef,
+    RenderArgs, SUBCOMMAND_HINT, ShadingArg, SizeArg, SnapArgs, ViewChoice, parse, parse_pixel,
+    parse_ray, parse_size, parse_view_choice,
 };
 pub use convert::convert;
+pub use edit::{edit, parse_triangle_list};
 pub use info::{info, info_loaded};
 pub use pick::{pick, pick_loaded};
 pub use render::{gpu_hit, gpu_pick_hits, layout, render, render_pick_view, write_png_atomically};
@@ -85,6 +95,7 @@ pub fn run(cli: &Cli, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Er
         Some(Command::Convert(args)) => convert(args, out, err),
         Some(Command::Render(args)) => render(args, out, err),
         Some(Command::Snap(args)) => snap(args, out, err),
+        Some(Command::Edit(args)) => edit(args, out, err),
     }
 }
 

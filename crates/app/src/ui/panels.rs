@@ -258,6 +258,27 @@ pub fn properties(ui: &mut egui::Ui, state: &mut EditorState) {
         let picked = state.doc.triangles.count_in(id);
         ui.label(format!("{triangles} triangles, {picked} selected"));
     }
+    if let Some(measures) = state.triangle_measures() {
+        egui::CollapsingHeader::new("Selected triangles")
+            .default_open(true)
+            .show(ui, |ui| {
+                egui::Grid::new("selected triangles")
+                    .num_columns(2)
+                    .show(ui, |ui| {
+                        ui.label("Triangles");
+                        ui.monospace(measures.triangles.to_string());
+                        ui.end_row();
+                        ui.label("Area (local)");
+                        ui.monospace(format_scalar(measures.local_area, precision));
+                        ui.end_row();
+                        ui.label("Area (world)");
+                        ui.monospace(format_scalar(measures.world_area, precision));
+                        ui.end_row();
+                        box_rows(ui, "Local", &measures.local_box, precision);
+                        box_rows(ui, "World", &measures.world_box, precision);
+                    });
+            });
+    }
 
     let mut edited = local;
     let mut rotation = euler_degrees(local.rotation);
@@ -453,6 +474,9 @@ pub fn status_text(state: &EditorState) -> Vec<String> {
                 format_vec3(*local, precision)
             ));
         }
+    }
+    if let Some(note) = state.geometry_note() {
+        parts.push(note.to_owned());
     }
     let selected = state.doc.selected.len();
     if selected > 0 {

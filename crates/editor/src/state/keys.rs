@@ -90,7 +90,20 @@ impl EditorState {
             Action::InvertTriangles => self.invert_triangles(),
             Action::ShowAll => self.show_all(),
             Action::HideSelected => self.hide_selected(),
+            Action::DeleteSelected if self.mode == SelectionMode::Triangles => {
+                return self.delete_triangles();
+            }
             Action::DeleteSelected => self.delete_selected(),
+            Action::SelectSimilar { connected } => {
+                let point = self.hover_point(pane);
+                return self.select_similar_at(pane, point, connected);
+            }
+            Action::GrowSelection => return self.grow_or_shrink(true),
+            Action::ShrinkSelection => return self.grow_or_shrink(false),
+            Action::Separate => return self.separate_triangles(None),
+            Action::SeparateLooseParts => return self.separate_loose_parts(),
+            Action::DuplicateTriangles => return self.duplicate_triangles(None),
+            Action::FlipTriangles => return self.flip_triangles(),
             Action::FrameSelected => self.frame_selected(pane),
             Action::ToggleMeasure => {
                 self.measuring = !self.measuring;

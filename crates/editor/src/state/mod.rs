@@ -26,6 +26,7 @@ mod navigation;
 mod picking;
 mod snapping;
 mod tools;
+mod triangles;
 
 pub use snapping::{SnapMarker, SnapSettings};
 
@@ -121,6 +122,8 @@ struct ActiveTool {
     from_drag: bool,
     last_cursor: DVec2,
     snapping: bool,
+    /// Set when the tool moves the vertices of selected triangles instead of nodes.
+    vertices: Option<tools::VertexDrag>,
 }
 
 /// The whole editor, without a window.
@@ -156,6 +159,11 @@ pub struct EditorState {
     pub snapping: SnapSettings,
     /// Decimals shown in the inspector and status bar.
     pub precision: usize,
+    /// What the last triangle operation noted (its node got its own copy of a shared
+    /// mesh), for the status bar; cleared by the next one.
+    geometry_note: Option<String>,
+    /// Select similar: the most degrees a face's normal may differ from the picked one's.
+    pub similar_degrees: f64,
     /// Whether Ctrl is held (inverts object snapping, turns step snapping on).
     ctrl_held: bool,
     /// The object snap under the cursor while a point is wanted.
@@ -204,6 +212,8 @@ impl EditorState {
             },
             snapping: SnapSettings::default(),
             precision: 4,
+            similar_degrees: 5.0,
+            geometry_note: None,
             ctrl_held: false,
             snap_marker: None,
             cycler: ClickCycler::new(),

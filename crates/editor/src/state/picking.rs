@@ -320,7 +320,7 @@ impl EditorState {
         self.select_linked_from(active, &seeds)
     }
 
-    fn select_linked_from(&mut self, node: NodeId, seeds: &[u32]) -> bool {
+    pub(super) fn select_linked_from(&mut self, node: NodeId, seeds: &[u32]) -> bool {
         let Some(mesh) = self
             .doc
             .scene
@@ -343,7 +343,7 @@ impl EditorState {
         true
     }
 
-    fn triangle_count(&self, node: NodeId) -> usize {
+    pub(super) fn triangle_count(&self, node: NodeId) -> usize {
         self.doc
             .scene
             .node(node)

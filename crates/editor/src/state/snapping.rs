@@ -89,6 +89,10 @@ impl EditorState {
             return None;
         }
         let query = self.snap_query(pane, point);
+        if let Some(drag) = self.tool.as_ref().and_then(|t| t.vertices.as_ref()) {
+            // Moving vertices: snap to the scene as it was before they moved.
+            return drag.snap_scene.snap(&query);
+        }
         let moving = self.moving_subtrees();
         self.doc
             .scene

@@ -1,6 +1,28 @@
-//! Move, rotate and scale in progress (G, R, S or a drag).
+//! Move, rotate and scale in progress (G, R, S or a drag), of nodes or, in triangle
+//! mode, of the vertices of the selected triangles.
+
+use glam::DAffine3;
+use riss_scene::MeshId;
 
 use super::*;
+
+/// A vertex move in progress: the node draws a working copy of its mesh whose vertices
+/// follow the tool (the BVH refitted each update); the confirm rebuilds its BVH and
+/// records the swap from the original mesh as one undo step.
+#[derive(Debug, Clone)]
+pub(super) struct VertexDrag {
+    node: NodeId,
+    original: MeshId,
+    working: MeshId,
+    vertices: Vec<u32>,
+    /// The vertices' local positions at the start.
+    start: Vec<DVec3>,
+    world_from_local: DAffine3,
+    local_from_world: DAffine3,
+    /// The scene as it was at the start: what snaps find while the vertices move (the
+    /// moving vertices must not snap onto themselves).
+    pub(super) snap_scene: Scene,
+}
 
 impl EditorState {
     /// Whether a move, rotate or scale is in progress.
@@ -36,14 +58,24 @@ impl EditorState {
         }
         let p = self.panes[pane];
         let viewport = p.viewport();
-        let Some(tool) = TransformTool::begin(
-            kind,
-            &self.doc.scene,
-            &self.doc.selected,
-            &p.view,
-            &viewport,
-            cursor,
-        ) else {
+        let mut vertices = None;
+        let tool = if self.mode == SelectionMode::Triangles {
+            let Some((tool, drag)) = self.begin_vertex_drag(kind, pane, cursor) else {
+                return false;
+            };
+            vertices = Some(drag);
+            Some(tool)
+        } else {
+            TransformTool::begin(
+                kind,
+                &self.doc.scene,
+                &self.doc.selected,
+                &p.view,
+                &viewport,
+                cursor,
+            )
+        };
+        let Some(tool) = tool else {
             return false;
         };
         let mut tool = tool;
@@ -61,9 +93,133 @@ impl EditorState {
             from_drag,
             last_cursor: cursor,
             snapping: self.ctrl_held,
+            vertices,
         });
         self.touch();
         true
+    }
+
+    /// Starts moving the vertices of the active node's selected triangles (with every
+    /// vertex at the same position, so attached triangles stretch): the node gets a
+    /// working copy of its mesh for the drag.
+    fn begin_vertex_drag(
+        &mut self,
+        kind: ToolKind,
+        pane: usize,
+        cursor: DVec2,
+    ) -> Option<(TransformTool, VertexDrag)> {
+        let node_id = self.active_node()?;
+        let node = self.doc.scene.node(node_id)?;
+        let original = node.mesh()?;
+        let world_from_local = node.world_from_local();
+        let Some(local_from_world) = node.local_from_world() else {
+            self.message(
+                MessageLevel::Error,
+                "The node is scaled to zero: its vertices cannot be moved.",
+            );
+            return None;
+        };
+        let selected: Vec<u32> = self
+            .doc
+            .triangles
+            .get(node_id)
+            .map(|set| set.iter().collect())
+            .unwrap_or_default();
+        if selected.is_empty() {
+            self.message(MessageLevel::Info, "Select triangles to move first.");
+            return None;
+        }
+        let mesh = self.doc.scene.mesh_arc(original)?;
+        let vertices = riss_scene::topology::welded_vertices_of(&mesh, &selected);
+        let start: Vec<DVec3> = vertices
+            .iter()
+            .map(|&v| mesh.positions()[v as usize].as_dvec3())
+            .collect();
+        let bounds = start.iter().fold(DAabb::EMPTY, |b, &p| {
+            b.including(world_from_local.transform_point3(p))
+        });
+        let p = self.panes[pane];
+        let mut tool = TransformTool::begin_on_points(kind, bounds, &p.view, &p.viewport(), cursor);
+        tool.set_points_frame(world_from_local);
+        let snap_scene = self.doc.scene.clone();
+        let working = self.doc.scene.add_mesh((*mesh).clone());
+        self.doc.scene.set_node_mesh(node_id, Some(working)).ok()?;
+        Some((
+            tool,
+            VertexDrag {
+                node: node_id,
+                original,
+                working,
+                vertices,
+                start,
+                world_from_local,
+                local_from_world,
+                snap_scene,
+            },
+        ))
+    }
+
+    /// Moves the dragged vertices by the tool's current world change, in the node's
+    /// local frame.
+    fn follow_vertices(&mut self) {
+        let Some(active) = &self.tool else {
+            return;
+        };
+        let Some(drag) = &active.vertices else {
+            return;
+        };
+        let change = drag.local_from_world * active.tool.world_change() * drag.world_from_local;
+        let moved: Vec<(u32, glam::Vec3)> = drag
+            .vertices
+            .iter()
+            .zip(&drag.start)
+            .map(|(&v, &p)| (v, change.transform_point3(p).as_vec3()))
+            .collect();
+        let working = drag.working;
+        if let Err(e) = self
+            .doc
+            .scene
+            .edit_mesh(working, |mesh| mesh.move_vertices(&moved))
+        {
+            self.message(MessageLevel::Error, format!("Move vertices: {e}"));
+        }
+    }
+
+    /// Ends a vertex drag: on confirm, one undo step from the original mesh to the moved
+    /// one (its BVH rebuilt); on cancel (or no motion), the original mesh back.
+    fn finish_vertex_drag(&mut self, drag: VertexDrag, label: &str, confirm: bool) {
+        let moved = confirm
+            && self.doc.scene.mesh(drag.working).is_some_and(|working| {
+                self.doc
+                    .scene
+                    .mesh(drag.original)
+                    .is_some_and(|original| original.positions() != working.positions())
+            });
+        let _ = self.doc.scene.set_node_mesh(drag.node, Some(drag.original));
+        if !moved {
+            self.doc.scene.discard_mesh(drag.working);
+            return;
+        }
+        let _ = self.doc.scene.edit_mesh(drag.working, |mesh| {
+            mesh.rebuild_bvh();
+            Ok(())
+        });
+        self.history.begin_step(label);
+        self.apply_edit(
+            label,
+            Edit::Geometry {
+                node: drag.node,
+                before: Some(drag.original),
+                after: Some(drag.working),
+                pieces: Vec::new(),
+                created: Vec::new(),
+                removed: None,
+            },
+        );
+        self.history.end_step();
+        let others = self.doc.scene.mesh_users(drag.original).len();
+        self.note_copy_on_write(label, others);
+        self.pick = None;
     }
 
     /// Whether the tool in progress was started by a drag (the release confirms it).
@@ -145,15 +301,26 @@ impl EditorState {
             // Live: straight into the scene; the undo step is recorded on confirm.
             let _ = self.doc.scene.set_local_transform(node, transform);
         }
+        self.follow_vertices();
         self.touch();
     }
 
     /// Confirms the tool in progress as one undo step.
     pub fn tool_confirm(&mut self) {
-        let Some(active) = self.tool.take() else {
+        let Some(mut active) = self.tool.take() else {
             return;
         };
         self.snap_marker = None;
+        if let Some(drag) = active.vertices.take() {
+            let label = match active.tool.kind() {
+                ToolKind::Move => "Move vertices",
+                ToolKind::Rotate => "Rotate vertices",
+                ToolKind::Scale => "Scale vertices",
+            };
+            self.finish_vertex_drag(drag, label, true);
+            self.touch();
+            return;
+        }
         let label = match active.tool.kind() {
             ToolKind::Move => "Move",
             ToolKind::Rotate => "Rotate",
@@ -186,10 +353,13 @@ impl EditorState {
 
     /// Cancels the tool in progress: every node returns to where it was.
     pub fn cancel_tool(&mut self) {
-        let Some(active) = self.tool.take() else {
+        let Some(mut active) = self.tool.take() else {
             return;
         };
         self.snap_marker = None;
+        if let Some(drag) = active.vertices.take() {
+            self.finish_vertex_drag(drag, "", false);
+        }
         for (node, original) in active.tool.cancel() {
             let _ = self.doc.scene.set_local_transform(node, original);
         }

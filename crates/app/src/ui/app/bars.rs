@@ -94,7 +94,43 @@ impl RissApp {
                     self.state.show_all();
                 }
                 if ui.button("Delete  Del").clicked() {
-                    self.state.delete_selected();
+                    if self.state.mode == SelectionMode::Triangles {
+                        self.state.delete_triangles();
+                    } else {
+                        self.state.delete_selected();
+                    }
+                }
+                ui.separator();
+                let triangles = self.state.mode == SelectionMode::Triangles;
+                ui.add_enabled_ui(triangles, |ui| {
+                    ui.label("Triangles (triangle mode)");
+                    if ui.button("Grow selection  Ctrl+plus").clicked() {
+                        self.state.grow_or_shrink(true);
+                    }
+                    if ui.button("Shrink selection  Ctrl+minus").clicked() {
+                        self.state.grow_or_shrink(false);
+                    }
+                    ui.horizontal(|ui| {
+                        ui.label("Similar within");
+                        ui.add(
+                            egui::DragValue::new(&mut self.state.similar_degrees)
+                                .range(0.0..=180.0)
+                                .speed(0.1)
+                                .suffix("°"),
+                        );
+                    });
+                    if ui.button("Separate  P").clicked() {
+                        self.state.separate_triangles(None);
+                    }
+                    if ui.button("Duplicate  Shift+D").clicked() {
+                        self.state.duplicate_triangles(None);
+                    }
+                    if ui.button("Flip  Alt+N").clicked() {
+                        self.state.flip_triangles();
+                    }
+                });
+                if ui.button("Separate loose parts  Shift+P").clicked() {
+                    self.state.separate_loose_parts();
                 }
                 ui.separator();
                 if ui.button("3D cursor to selection").clicked() {

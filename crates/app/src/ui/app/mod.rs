@@ -416,6 +416,7 @@ pub fn map_key(key: egui::Key) -> Option<Key> {
         | K::Num9 => Key::Digit(name.bytes().next()? - b'0'),
         K::Period => Key::Period,
         K::Minus => Key::Minus,
+        K::Plus | K::Equals => Key::Plus,
         K::Tab => Key::Tab,
         K::Enter => Key::Enter,
         K::Escape => Key::Escape,
