@@ -1169,3 +1169,188 @@ fn snap_on_a_scene_without_geometry_is_null_for_every_pixel() {
     assert_eq!(lines.len(), 2);
     assert!(lines.iter().all(|l| l["snap"].is_null()));
 }
+
+/// `riss edit` on the default scene into `dir`; the loaded result.
+fn edit_default(dir: &Path, name: &str, steps: &[&str]) -> Result<riss_scene::Scene, Error> {
+    let out = dir.join(name);
+    let out_text = out.to_str().unwrap().to_owned();
+    let mut args = vec!["edit", "default", "--out", out_text.as_str()];
+    args.extend_from_slice(steps);
+    run(&args)?;
+    Ok(load_scene(&SceneSource::File(out)).unwrap().scene)
+}
+
+fn triangles_at(scene: &riss_scene::Scene, path: &str) -> usize {
+    let node = scene.node(scene.find_by_path(path).unwrap()).unwrap();
+    node.mesh()
+        .and_then(|m| scene.mesh(m))
+        .map_or(0, riss_scene::Mesh::triangle_count)
+}
+
+#[test]
+fn edit_applies_its_steps_in_the_order_given() {
+    let dir = tempfile::tempdir().unwrap();
+    let arm = "assembly/base_plate/column/arm";
+    let scene = edit_default(
+        dir.path(),
+        "steps.glb",
+        &[
+            "--node",
+            arm,
+            "--select-triangles",
+            "0-3,7",
+            "--separate",
+            "piece",
+            "--select-triangles",
+            "0",
+            "--separate",
+            "piece",
+            "--select-triangles",
+            "all",
+            "--flip",
+            "--move=0,-0.5,0",
+        ],
+    )
+    .unwrap();
+    assert_eq!(triangles_at(&scene, arm), 6);
+    assert_eq!(triangles_at(&scene, "assembly/base_plate/column/piece"), 5);
+    assert_eq!(
+        triangles_at(&scene, "assembly/base_plate/column/piece.001"),
+        1,
+        "the second --separate came after the second selection, with a unique name"
+    );
+    // The moved arm: its box went down by 0.5 in its local frame (y is local y).
+    let before = load_scene(&SceneSource::Default).unwrap().scene;
+    let local_box = |scene: &riss_scene::Scene, path: &str| {
+        let node = scene.node(scene.find_by_path(path).unwrap()).unwrap();
+        scene.mesh(node.mesh().unwrap()).unwrap().local_aabb()
+    };
+    let piece = local_box(&scene, "assembly/base_plate/column/piece");
+    assert!(piece.max.y <= local_box(&before, arm).max.y);
+    assert!((local_box(&scene, arm).min.y - (local_box(&before, arm).min.y - 0.5)).abs() < 1e-6);
+    // OBJ, STL and PLY too (world coordinates).
+    for name in ["steps.stl", "steps.ply", "steps.obj"] {
+        edit_default(
+            dir.path(),
+            name,
+            &["--node", arm, "--select-linked", "0", "--delete"],
+        )
+        .unwrap();
+        let text = run(&["info", dir.path().join(name).to_str().unwrap()])
+            .unwrap()
+            .0;
+        assert!(
+            text.contains("580 drawn") || text.contains("580"),
+            "{name}: {text}"
+        );
+    }
+}
+
+#[test]
+fn edit_box_select_is_the_editors_box_select_in_that_view() {
+    let dir = tempfile::tempdir().unwrap();
+    let plate = "assembly/base_plate";
+    let scene = edit_default(
+        dir.path(),
+        "box.glb",
+        &[
+            "--node",
+            plate,
+            "--select-box",
+            "top",
+            "800x600",
+            "0,0,400,600",
+            "--separate",
+            "left",
+        ],
+    )
+    .unwrap();
+    // The same box in the editor, by hand.
+    let source = load_scene(&SceneSource::Default).unwrap().scene;
+    let mut state = riss_editor::EditorState::new(source);
+    let node = state.doc.scene.find_by_path(plate).unwrap();
+    state.set_selection(vec![node]);
+    state.key(
+        riss_editor::state::Key::Tab,
+        riss_editor::state::Modifiers::NONE,
+        Some(0),
+    );
+    let pane = &mut state.panes[0];
+    pane.view = riss_editor::views::ViewState::framed(
+        ViewKind::Top,
+        state.doc.scene.visible_world_aabb(),
+        800,
+        600,
+    );
+    pane.size = glam::DVec2::new(800.0, 600.0);
+    state.box_select(
+        0,
+        glam::DVec2::new(0.0, 0.0),
+        glam::DVec2::new(400.0, 600.0),
+        riss_editor::state::Modifiers::NONE,
+    );
+    let expected = state.doc.triangles.count_in(node);
+    assert!(expected > 0 && expected < 12, "{expected}");
+    assert_eq!(triangles_at(&scene, "assembly/left"), expected);
+    assert_eq!(triangles_at(&scene, plate), 12 - expected);
+}
+
+#[test]
+fn edit_errors_name_the_step_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("never.glb");
+    let cases: [(&[&str], &str); 5] = [
+        (
+            &["--node", "assembly/nope"],
+            "step 1 (--node assembly/nope)",
+        ),
+        (&["--select-triangles", "0"], "no active node"),
+        (
+            &["--node", "assembly", "--select-triangles", "0"],
+            "has no triangles",
+        ),
+        (
+            &[
+                "--node",
+                "assembly/base_plate",
+                "--select-triangles",
+                "0-12",
+            ],
+            "step 2 (--select-triangles 0-12): triangle 12 out of range",
+        ),
+        (
+            &[
+                "--node",
+                "assembly/base_plate",
+                "--select-box",
+                "top",
+                "10x10",
+                "0,0,x,1",
+            ],
+            "step 2 (--select-box top 10x10 0,0,x,1)",
+        ),
+    ];
+    for (steps, expected) in cases {
+        let result = edit_default(dir.path(), "never.glb", steps);
+        let message = result.err().unwrap().to_string();
+        assert!(
+            message.contains(expected),
+            "{message:?} should contain {expected:?}"
+        );
+        assert!(message.contains("nothing written"));
+        assert!(!out.exists());
+    }
+    // An empty selection is a warning, and the file is still written.
+    let (_, err) = run(&[
+        "edit",
+        "default",
+        "--out",
+        out.to_str().unwrap(),
+        "--node",
+        "assembly/base_plate",
+        "--delete",
+    ])
+    .unwrap();
+    assert!(err.contains("no triangles selected"), "{err}");
+    assert!(out.exists());
+}

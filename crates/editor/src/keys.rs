@@ -420,7 +420,8 @@ pub const CONTROLS: &[Control] = &[
     Control {
         input: "x,y,z  /  @dx,dy,dz (while moving)",
         does: "Type where the base point (or the node origin) goes, or how far it moves \
-               (world coordinates; L: the parent's frame); Enter confirms",
+               (world coordinates; L: the parent's frame, for vertices the node's); Enter \
+               confirms",
         bindings: &[],
     },
     Control {

@@ -1322,6 +1322,8 @@ struct NodeSnapshot {
     children: Vec<NodeId>,
     visible: bool,
     transform_bits: [u64; 10],
+    /// The mesh and its content (revision): triangle operations swap meshes.
+    mesh: Option<(riss_scene::MeshId, u64)>,
 }
 
 impl Snapshot {
@@ -1348,6 +1350,9 @@ impl Snapshot {
                     children: n.children().to_vec(),
                     visible: n.visible(),
                     transform_bits: bits,
+                    mesh: n
+                        .mesh()
+                        .and_then(|m| scene.mesh(m).map(|mesh| (m, mesh.revision()))),
                 }
             })
             .collect();
@@ -1408,7 +1413,31 @@ fn live_nodes(s: &EditorState) -> Vec<NodeId> {
 fn random_action(s: &mut EditorState, rng: &mut Rng) -> String {
     let pane = rng.below(4);
     let nodes = live_nodes(s);
-    match rng.below(17) {
+    match rng.below(19) {
+        17 | 18 => {
+            // Triangle work (in triangle mode; elsewhere most of these do nothing).
+            if s.mode != SelectionMode::Triangles && rng.chance(60) {
+                s.key(Key::Tab, Modifiers::NONE, Some(pane));
+            }
+            let (key, m) = [
+                (Key::Letter('p'), Modifiers::NONE),
+                (Key::Letter('p'), Modifiers::SHIFT),
+                (Key::Letter('d'), Modifiers::SHIFT),
+                (Key::Letter('n'), ALT),
+                (Key::Letter('x'), Modifiers::NONE),
+                (Key::Letter('g'), Modifiers::SHIFT),
+                (Key::Plus, Modifiers::CTRL),
+                (Key::Minus, Modifiers::CTRL),
+                (Key::Letter('l'), Modifiers::NONE),
+            ][rng.below(9)];
+            s.hover(pane, rng.pixel());
+            if rng.chance(30) {
+                // Something to work on: every triangle of the active node.
+                s.key(Key::Letter('a'), Modifiers::NONE, Some(pane));
+            }
+            s.key(key, m, Some(pane));
+            format!("triangles {key:?} {m:?} in {pane}")
+        }
         0 | 1 => {
             let px = rng.pixel();
             let m = rng.modifiers();

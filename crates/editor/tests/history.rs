@@ -1,5 +1,6 @@
-//! Undo/redo: random edit sequences undone and redone return the document to exactly
-//! each earlier state.
+//! Undo/redo: random edit sequences (node edits and triangle operations: separate,
+//! separate by loose parts, delete, flip, duplicate) undone and redone return the document
+//! to exactly each earlier state.
 
 use glam::{DQuat, DVec3};
 use riss_editor::files::{SceneSource, load_scene};
@@ -23,12 +24,17 @@ fn snapshot(doc: &Document) -> String {
             .map(f64::to_bits)
             .collect();
         let b = n.subtree_aabb();
+        let triangles = n
+            .mesh()
+            .and_then(|m| scene.mesh(m))
+            .map(|m| (m.triangle_count(), m.revision()));
         out += &format!(
-            "{depth} {id} {} {} {bits:?} {:?} {:?}\n",
+            "{depth} {id} {} {} {bits:?} {:?} {:?} {:?} {triangles:?}\n",
             n.name(),
             n.visible(),
             b.min.to_array(),
-            b.max.to_array()
+            b.max.to_array(),
+            n.mesh(),
         );
     }
     out + &format!("selected {:?}", doc.selected)
@@ -50,9 +56,74 @@ impl Rng {
     }
 }
 
-fn random_edit(doc: &Document, rng: &mut Rng) -> Option<Edit> {
+/// A triangle operation on `node`'s mesh as the editor records it: the node's new mesh
+/// and the new sibling nodes, with their meshes added to the scene.
+fn random_geometry(doc: &mut Document, node: NodeId, rng: &mut Rng) -> Option<Edit> {
+    let before = doc.scene.node(node)?.mesh()?;
+    let mesh = doc.scene.mesh_arc(before)?;
+    let count = mesh.triangle_count() as u32;
+    let selected: Vec<u32> = (0..count)
+        .filter(|_| rng.next().is_multiple_of(3))
+        .collect();
+    let (after, pieces) = match rng.next() % 5 {
+        // Separate.
+        0 => (
+            Some(doc.scene.add_mesh(mesh.without(&selected))),
+            vec![(
+                "piece".to_owned(),
+                doc.scene.add_mesh(mesh.subset("piece", &selected)),
+            )],
+        ),
+        // Separate by loose parts.
+        1 => {
+            let pieces = riss_scene::topology::loose_parts(&mesh)
+                .into_iter()
+                .map(|part| {
+                    (
+                        "part".to_owned(),
+                        doc.scene.add_mesh(mesh.subset("part", &part)),
+                    )
+                })
+                .collect();
+            (None, pieces)
+        }
+        // Delete.
+        2 => (
+            Some(doc.scene.add_mesh(mesh.without(&selected))),
+            Vec::new(),
+        ),
+        // Flip.
+        3 => (
+            Some(doc.scene.add_mesh(mesh.flipped(&selected))),
+            Vec::new(),
+        ),
+        // Duplicate.
+        _ => (
+            Some(before),
+            vec![(
+                "copy".to_owned(),
+                doc.scene.add_mesh(mesh.subset("copy", &selected)),
+            )],
+        ),
+    };
+    Some(Edit::Geometry {
+        node,
+        before: Some(before),
+        after,
+        pieces,
+        created: Vec::new(),
+        removed: None,
+    })
+}
+
+fn random_edit(doc: &mut Document, rng: &mut Rng) -> Option<Edit> {
     let ids: Vec<NodeId> = doc.scene.nodes().map(|(id, _)| id).collect();
     let node = rng.pick(&ids)?;
+    if rng.next().is_multiple_of(4)
+        && let Some(edit) = random_geometry(doc, node, rng)
+    {
+        return Some(edit);
+    }
     let n = doc.scene.node(node)?;
     Some(match rng.next() % 6 {
         0 => Edit::Transform {
@@ -127,7 +198,7 @@ fn random_edits_undo_and_redo_exactly() {
             }
             let mut applied = false;
             for _ in 0..if grouped { 3 } else { 1 } {
-                if let Some(edit) = random_edit(&doc, &mut rng) {
+                if let Some(edit) = random_edit(&mut doc, &mut rng) {
                     history.apply(&mut doc, "edit", edit).unwrap();
                     applied = true;
                 }
@@ -157,7 +228,7 @@ fn random_edits_undo_and_redo_exactly() {
         for _ in 0..(states.len() / 2) {
             history.undo(&mut doc).unwrap();
         }
-        let edit = random_edit(&doc, &mut rng).unwrap();
+        let edit = random_edit(&mut doc, &mut rng).unwrap();
         history.apply(&mut doc, "branch", edit).unwrap();
         assert!(history.redo_label().is_none());
     }

@@ -2,11 +2,11 @@
 //! precision, and agreement with a brute-force f64 reference on random hierarchies.
 
 use glam::{DQuat, DVec3, Vec3};
-use riss_math::{Plane, Ray, WatertightRay};
+use riss_math::{Plane, Ray};
 use riss_scene::{Hit, HitError, Mesh, MeshId, NodeId, PickOptions, Scene, Transform};
 
 mod common;
-use common::unit_cube;
+use common::{brute_force, unit_cube};
 
 fn close(a: DVec3, b: DVec3, tolerance: f64) -> bool {
     (a - b).abs().max_element() <= tolerance
@@ -446,35 +446,6 @@ fn random_scene(rng: &mut Rng) -> Scene {
         ids.push(id);
     }
     scene
-}
-
-/// The reference: every triangle of every shown node, in f64, nearest by (t, node,
-/// triangle). Independent of both BVH levels.
-fn brute_force(scene: &Scene, ray: &Ray) -> Vec<(NodeId, u32, f64)> {
-    let mut hits = Vec::new();
-    for (id, node) in scene.nodes() {
-        let (Some(mesh), Some(local_from_world)) = (
-            node.mesh().and_then(|m| scene.mesh(m)),
-            node.local_from_world(),
-        ) else {
-            continue;
-        };
-        if !node.effectively_visible() {
-            continue;
-        }
-        let Ok((local, scale)) = ray.transformed(&local_from_world) else {
-            continue;
-        };
-        let watertight = WatertightRay::new(&local);
-        for t in 0..mesh.triangle_count() {
-            let [a, b, c] = mesh.triangle_vertices(t);
-            if let Some(h) = watertight.intersect(a, b, c, f64::INFINITY) {
-                hits.push((id, t as u32, h.t / scale));
-            }
-        }
-    }
-    hits.sort_by(|a, b| a.2.total_cmp(&b.2).then(a.0.cmp(&b.0)).then(a.1.cmp(&b.1)));
-    hits
 }
 
 #[test]

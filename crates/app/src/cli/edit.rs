@@ -114,16 +114,36 @@ fn apply_step(state: &mut EditorState, step: &EditStep) -> Result<bool, String> 
             state.box_select(0, DVec2::new(x0, y0), DVec2::new(x1, y1), Modifiers::NONE);
             Ok(true)
         }
-        EditStep::Delete => Ok(state.delete_triangles()),
-        EditStep::Separate(name) => Ok(state.separate_triangles(Some(&unique(state, name)))),
+        EditStep::Delete => {
+            triangle_mode(state)?;
+            Ok(state.delete_triangles())
+        }
+        EditStep::Separate(name) => {
+            triangle_mode(state)?;
+            Ok(state.separate_triangles(Some(&unique(state, name))))
+        }
         EditStep::SeparateLoose => {
             active_triangle_count(state)?;
             Ok(state.separate_loose_parts())
         }
-        EditStep::Duplicate(name) => Ok(state.duplicate_triangles(Some(&unique(state, name)))),
-        EditStep::Flip => Ok(state.flip_triangles()),
+        EditStep::Duplicate(name) => {
+            triangle_mode(state)?;
+            Ok(state.duplicate_triangles(Some(&unique(state, name))))
+        }
+        EditStep::Flip => {
+            triangle_mode(state)?;
+            Ok(state.flip_triangles())
+        }
         EditStep::Move(delta) => Ok(state.move_selection_by(*delta)),
     }
+}
+
+/// Work on the active node's triangles: triangle mode (what `--node` left as object
+/// mode); an error without an active node with triangles.
+fn triangle_mode(state: &mut EditorState) -> Result<(), String> {
+    active_triangle_count(state)?;
+    state.mode = SelectionMode::Triangles;
+    Ok(())
 }
 
 /// NAME, or NAME with a number when a node has it already.
