@@ -158,22 +158,58 @@ pub(crate) fn traverse_boxes(
     );
 }
 
-/// Refits `bvh` to new primitive boxes (`primitive_box(i)` for primitive `i`), keeping its
-/// tree: every node's box and quantised child boxes are recomputed bottom-up, as obvhs's
-/// conversion quantises them (child boxes rounded outwards, so the refitted tree still
-/// bounds every primitive). `false` (and `bvh` unchanged in meaning, to be rebuilt) when a
-/// box is not finite or too large to build safely.
-///
-/// A refit costs one pass over the nodes and the primitives; its quality drops as the
-/// primitives move away from the positions the tree was built for, which is why a drag
-/// refits and its commit rebuilds.
-pub(crate) fn refit_cwbvh(bvh: &mut CwBvh, primitive_box: impl Fn(u32) -> BvhAabb) -> bool {
+/// The nodes a change of `primitives` makes stale: the leaves' nodes holding them and all
+/// their ancestors, children before parents (decreasing index), for
+/// [`refit_cwbvh_nodes`].
+pub(crate) fn stale_nodes(bvh: &CwBvh, changed: impl Fn(u32) -> bool) -> Vec<u32> {
+    let parents = bvh.compute_parents();
+    let mut stale = vec![false; bvh.nodes.len()];
+    for (index, node) in bvh.nodes.iter().enumerate() {
+        let holds_changed = (0..8).any(|child| {
+            if node.is_child_empty(child) || !node.is_leaf(child) {
+                return false;
+            }
+            let (start, count) = node.child_primitives(child);
+            (start..start + count).any(|k| changed(bvh.primitive_indices[k as usize]))
+        });
+        if holds_changed {
+            let mut current = index;
+            while !stale[current] {
+                stale[current] = true;
+                if current == 0 {
+                    break;
+                }
+                current = parents[current] as usize;
+            }
+        }
+    }
+    (0..bvh.nodes.len() as u32)
+        .rev()
+        .filter(|&i| stale[i as usize])
+        .collect()
+}
+
+/// Refits the listed nodes (children before parents, as [`stale_nodes`] lists them) to
+/// new primitive boxes (`primitive_box(i)` for primitive `i`), keeping the tree: each
+/// node's box and quantised child boxes are recomputed as obvhs's conversion quantises
+/// them (child boxes rounded outwards, so the tree still bounds every primitive); a child
+/// node not listed keeps its box (the union of its quantised child boxes, which bounds
+/// it). `false` (and the BVH to be rebuilt) when a box is not finite or too large to
+/// build safely. A refitted tree's quality drops as primitives move away from where it
+/// was built for ([`cwbvh_area`] tells).
+pub(crate) fn refit_cwbvh_nodes(
+    bvh: &mut CwBvh,
+    order: &[u32],
+    primitive_box: impl Fn(u32) -> BvhAabb,
+) -> bool {
     const SCALE: f32 = 255.0;
-    let mut node_boxes = vec![BvhAabb::INVALID; bvh.nodes.len()];
-    // Children are stored after their parents (the conversion appends them), so reverse
-    // order visits every child before its parent.
-    for index in (0..bvh.nodes.len()).rev() {
-        let node = bvh.nodes[index];
+    let mut refitted: std::collections::HashMap<u32, BvhAabb> =
+        std::collections::HashMap::with_capacity(order.len());
+    let in_range = |v: Vec3A| v.is_finite() && v.abs().max_element() <= MAX_BVH_COORDINATE;
+    for &index in order {
+        let Some(&node) = bvh.nodes.get(index as usize) else {
+            return false;
+        };
         let mut child_boxes = [BvhAabb::INVALID; 8];
         for (child, slot) in child_boxes.iter_mut().enumerate() {
             if node.is_child_empty(child) {
@@ -182,22 +218,27 @@ pub(crate) fn refit_cwbvh(bvh: &mut CwBvh, primitive_box: impl Fn(u32) -> BvhAab
             if node.is_leaf(child) {
                 let (start, count) = node.child_primitives(child);
                 for k in start..start + count {
-                    let primitive = bvh.primitive_indices[k as usize];
-                    let b = primitive_box(primitive);
-                    *slot = slot.union(&b);
+                    *slot = slot.union(&primitive_box(bvh.primitive_indices[k as usize]));
                 }
             } else {
-                let child_index = node.child_node_index(child) as usize;
-                if child_index <= index || child_index >= node_boxes.len() {
+                let child_index = node.child_node_index(child);
+                if child_index <= index || child_index as usize >= bvh.nodes.len() {
                     return false;
                 }
-                *slot = node_boxes[child_index];
+                *slot = match refitted.get(&child_index) {
+                    Some(b) => *b,
+                    None => {
+                        let kept = &bvh.nodes[child_index as usize];
+                        (0..8)
+                            .filter(|&c| !kept.is_child_empty(c))
+                            .fold(BvhAabb::INVALID, |acc, c| acc.union(&kept.child_aabb(c)))
+                    }
+                };
             }
         }
         let total = child_boxes
             .iter()
             .fold(BvhAabb::INVALID, |acc, b| acc.union(b));
-        let in_range = |v: Vec3A| v.is_finite() && v.abs().max_element() <= MAX_BVH_COORDINATE;
         if !(in_range(total.min) && in_range(total.max)) {
             return false;
         }
@@ -226,12 +267,27 @@ pub(crate) fn refit_cwbvh(bvh: &mut CwBvh, primitive_box: impl Fn(u32) -> BvhAab
             updated.child_max_y[child] = high.y as u8;
             updated.child_max_z[child] = high.z as u8;
         }
-        bvh.nodes[index] = updated;
-        node_boxes[index] = total;
+        bvh.nodes[index as usize] = updated;
+        refitted.insert(index, total);
     }
-    if let Some(root) = node_boxes.first() {
+    if let Some(root) = refitted.get(&0) {
         bvh.total_aabb = *root;
     }
     bvh.exact_node_aabbs = None;
     true
+}
+
+/// The summed surface area of every child box of `bvh`: the surface area heuristic's
+/// measure of a tree's quality for fixed contents (smaller is better), to tell when a
+/// refitted tree has become worse than a rebuilt one would be.
+pub(crate) fn cwbvh_area(bvh: &CwBvh) -> f64 {
+    bvh.nodes
+        .iter()
+        .map(|node| {
+            (0..8)
+                .filter(|&c| !node.is_child_empty(c))
+                .map(|c| f64::from(node.child_aabb(c).surface_area()))
+                .sum::<f64>()
+        })
+        .sum()
 }

@@ -34,6 +34,7 @@ pub mod topology;
 mod transform;
 
 pub use mesh::{Mesh, compute_vertex_normals};
+pub use mesh_edit::VertexMove;
 pub use panics::panic_message;
 pub use pick::{Hit, HitError, PickOptions};
 pub use scene::{MeshId, Node, NodeId, RemovedSubtree, Scene, SceneStats};

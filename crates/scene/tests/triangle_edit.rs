@@ -314,7 +314,39 @@ fn moved_vertices_refit_the_bvh_and_picks_agree_with_brute_force() {
         })
         .collect();
     let revision = scene.mesh(id).unwrap().revision();
+    // With normals, as files have them: those around the moved vertices follow.
+    scene
+        .edit_mesh(id, |m| {
+            let mut with_normals = Mesh::new(
+                "grid",
+                m.positions().to_vec(),
+                &m.triangles().concat(),
+                Some(riss_scene::compute_vertex_normals(
+                    m.positions(),
+                    &m.triangles().concat(),
+                )),
+                [1.0; 4],
+            )?;
+            std::mem::swap(m, &mut with_normals);
+            Ok(())
+        })
+        .unwrap();
     scene.edit_mesh(id, |m| m.move_vertices(&moved)).unwrap();
+    let mesh = scene.mesh(id).unwrap();
+    let indices = mesh.triangles().concat();
+    let fresh = riss_scene::compute_vertex_normals(mesh.positions(), &indices);
+    for (v, (got, want)) in mesh.normals().unwrap().iter().zip(&fresh).enumerate() {
+        assert!(
+            (*got - *want).length() < 1e-5,
+            "normal {v}: {got} vs {want}"
+        );
+    }
+    let used = riss_math::Aabb::from_points(indices.iter().map(|&v| mesh.positions()[v as usize]));
+    assert_eq!(
+        mesh.local_aabb(),
+        used,
+        "the box of the used vertices, exactly"
+    );
     assert_ne!(scene.mesh(id).unwrap().revision(), revision);
     assert!(
         scene.node(node).unwrap().world_aabb() != before_box,

@@ -2,7 +2,11 @@
 //! mode, of the vertices of the selected triangles.
 
 use glam::DAffine3;
-use riss_scene::MeshId;
+use riss_scene::{Mesh, MeshId};
+
+/// A confirmed vertex move rebuilds the BVH when the refitted tree's surface-area measure
+/// is more than this times the original tree's.
+const REBUILD_AREA_RATIO: f64 = 1.25;
 
 use super::*;
 
@@ -14,8 +18,9 @@ pub(super) struct VertexDrag {
     node: NodeId,
     original: MeshId,
     working: MeshId,
-    vertices: Vec<u32>,
-    /// The vertices' local positions at the start.
+    /// What the move touches, planned once (each update costs what moves).
+    plan: riss_scene::VertexMove,
+    /// The planned vertices' local positions at the start.
     start: Vec<DVec3>,
     world_from_local: DAffine3,
     local_from_world: DAffine3,
@@ -131,7 +136,9 @@ impl EditorState {
         }
         let mesh = self.doc.scene.mesh_arc(original)?;
         let vertices = riss_scene::topology::welded_vertices_of(&mesh, &selected);
-        let start: Vec<DVec3> = vertices
+        let plan = mesh.plan_vertex_move(&vertices);
+        let start: Vec<DVec3> = plan
+            .vertices()
             .iter()
             .map(|&v| mesh.positions()[v as usize].as_dvec3())
             .collect();
@@ -150,7 +157,7 @@ impl EditorState {
                 node: node_id,
                 original,
                 working,
-                vertices,
+                plan,
                 start,
                 world_from_local,
                 local_from_world,
@@ -169,18 +176,15 @@ impl EditorState {
             return;
         };
         let change = drag.local_from_world * active.tool.world_change() * drag.world_from_local;
-        let moved: Vec<(u32, glam::Vec3)> = drag
-            .vertices
+        let positions: Vec<glam::Vec3> = drag
+            .start
             .iter()
-            .zip(&drag.start)
-            .map(|(&v, &p)| (v, change.transform_point3(p).as_vec3()))
+            .map(|&p| change.transform_point3(p).as_vec3())
             .collect();
-        let working = drag.working;
-        if let Err(e) = self
-            .doc
-            .scene
-            .edit_mesh(working, |mesh| mesh.move_vertices(&moved))
-        {
+        let result = self.doc.scene.edit_mesh(drag.working, |mesh| {
+            mesh.apply_vertex_move(&drag.plan, &positions)
+        });
+        if let Err(e) = result {
             self.message(MessageLevel::Error, format!("Move vertices: {e}"));
         }
     }
@@ -200,8 +204,18 @@ impl EditorState {
             self.doc.scene.discard_mesh(drag.working);
             return;
         }
+        // Keep the refitted tree while it is nearly as good as the one built for the
+        // original positions (the benchmark: picks as fast after a refit of a small move);
+        // rebuild once it is clearly worse.
+        let original_area = self
+            .doc
+            .scene
+            .mesh(drag.original)
+            .map_or(0.0, Mesh::bvh_area);
         let _ = self.doc.scene.edit_mesh(drag.working, |mesh| {
-            mesh.rebuild_bvh();
+            if mesh.bvh_area() > REBUILD_AREA_RATIO * original_area {
+                mesh.rebuild_bvh();
+            }
             Ok(())
         });
         self.history.begin_step(label);
