@@ -451,3 +451,41 @@ fn select_similar_grow_and_shrink_by_keys() {
     s.undo();
     assert_eq!(s.doc.triangles.count_in(plate), 10);
 }
+
+#[test]
+fn separating_100000_loose_parts_undoes_and_redoes() {
+    let mut positions = Vec::new();
+    let mut indices = Vec::new();
+    for k in 0..100_000u32 {
+        let (x, y) = ((k % 400) as f32 * 2.0, (k / 400) as f32 * 2.0);
+        positions.extend([
+            Vec3::new(x, 0.0, y),
+            Vec3::new(x + 1.0, 0.0, y),
+            Vec3::new(x, 0.0, y + 1.0),
+        ]);
+        indices.extend([3 * k, 3 * k + 2, 3 * k + 1]);
+    }
+    let mut scene = Scene::new();
+    let m = scene.add_mesh(Mesh::new("dust", positions, &indices, None, [1.0; 4]).unwrap());
+    let node = scene
+        .add_node(None, "dust", Transform::IDENTITY, Some(m))
+        .unwrap();
+    let mut s = EditorState::new(scene);
+    s.set_selection(vec![node]);
+    let triangles = world_triangles(&s.doc.scene);
+    assert!(s.separate_loose_parts());
+    assert_eq!(s.doc.scene.roots().len(), 100_001);
+    assert_eq!(s.doc.selected.len(), 100_000);
+    assert_eq!(world_triangles(&s.doc.scene), triangles);
+    let ray = Ray::new(DVec3::new(0.25, 5.0, 0.25), DVec3::NEG_Y).unwrap();
+    assert_eq!(
+        s.doc.scene.pick(&ray).map(|h| h.node),
+        Some(s.doc.selected[0])
+    );
+    s.undo();
+    assert_eq!(s.doc.scene.roots(), &[node]);
+    assert_eq!(s.doc.scene.pick(&ray).map(|h| h.node), Some(node));
+    s.redo();
+    assert_eq!(s.doc.scene.roots().len(), 100_001);
+    assert_eq!(world_triangles(&s.doc.scene), triangles);
+}
