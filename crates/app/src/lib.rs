@@ -41,6 +41,10 @@ pub enum Error {
         /// Why it failed.
         why: String,
     },
+    /// `riss drawing` options that cannot be carried out (an output folder that does not
+    /// exist, an unknown format); nothing was written.
+    #[error("{0}")]
+    DrawingOption(String),
     /// `riss convert` options that do not fit the output format.
     #[error("{0}")]
     ConvertOption(String),

@@ -23,6 +23,7 @@ pub mod aabb;
 pub mod camera;
 pub mod error;
 pub mod frustum;
+pub mod parallel;
 pub mod pick_id;
 pub mod plane;
 pub mod projection;
@@ -36,6 +37,7 @@ pub use camera::{Camera, Projection, look_at, look_at_chapter, look_at_or_fallba
 pub use error::MathError;
 pub use frustum::{Containment, Frustum};
 pub use glam;
+pub use parallel::ParallelProjection;
 pub use pick_id::PickId;
 pub use plane::Plane;
 pub use projection::{

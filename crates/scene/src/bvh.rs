@@ -291,3 +291,94 @@ pub(crate) fn cwbvh_area(bvh: &CwBvh) -> f64 {
         })
         .sum()
 }
+
+/// A BVH over boxes for region queries, built with the guards of [`build_cwbvh`]: when
+/// obvhs cannot build one safely (non-finite or huge boxes, thousands of equal centres),
+/// every box is tested instead. What other crates (riss-drawing's occluder search) use,
+/// so that obvhs's traversal and its pitfalls stay in one place.
+#[derive(Clone)]
+pub struct BoxTree {
+    boxes: Vec<BvhAabb>,
+    bvh: Option<obvhs::bvh2::Bvh2>,
+}
+
+impl std::fmt::Debug for BoxTree {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("BoxTree")
+            .field("boxes", &self.boxes.len())
+            .field("bvh", &self.bvh.is_some())
+            .finish()
+    }
+}
+
+impl BoxTree {
+    /// Builds the tree over `boxes` (`[min, max]` each); box `i` is item `i`. Boxes that
+    /// are not finite are never found.
+    pub fn new(boxes: &[[DVec3; 2]]) -> Self {
+        let boxes: Vec<BvhAabb> = boxes
+            .iter()
+            .map(|[min, max]| {
+                let lo = min.as_vec3();
+                let hi = max.as_vec3();
+                // Round outwards so that the f32 box holds the f64 one.
+                let down = |v: f32| if v.is_finite() { v.next_down() } else { v };
+                let up = |v: f32| if v.is_finite() { v.next_up() } else { v };
+                BvhAabb::new(
+                    Vec3A::new(down(lo.x), down(lo.y), down(lo.z)),
+                    Vec3A::new(up(hi.x), up(hi.y), up(hi.z)),
+                )
+            })
+            .collect();
+        let bvh = (boxes.len() > 8 && bvh_build_is_safe(&boxes)).then(|| {
+            let mut bvh = PlocBuilder::with_capacity(boxes.len()).build(
+                PlocSearchDistance::Minimum,
+                &boxes,
+                (0..boxes.len() as u32).collect(),
+                SortPrecision::U64,
+                1,
+            );
+            ReinsertionOptimizer::default().run(&mut bvh, 0.05, None);
+            bvh
+        });
+        Self { boxes, bvh }
+    }
+
+    /// Number of boxes.
+    pub fn len(&self) -> usize {
+        self.boxes.len()
+    }
+
+    /// Whether there are no boxes.
+    pub fn is_empty(&self) -> bool {
+        self.boxes.is_empty()
+    }
+
+    /// Calls `visit` with every item whose box overlaps `[min, max]` (touching counts), in
+    /// no particular order; each once.
+    pub fn query(&self, min: DVec3, max: DVec3, mut visit: impl FnMut(usize)) {
+        let (lo, hi) = (min.as_vec3(), max.as_vec3());
+        let query = BvhAabb::new(
+            Vec3A::new(lo.x.next_down(), lo.y.next_down(), lo.z.next_down()),
+            Vec3A::new(hi.x.next_up(), hi.y.next_up(), hi.z.next_up()),
+        );
+        let overlaps = |b: &BvhAabb| b.min.cmple(query.max).all() && b.max.cmpge(query.min).all();
+        let Some(bvh) = &self.bvh else {
+            for (i, b) in self.boxes.iter().enumerate() {
+                if overlaps(b) {
+                    visit(i);
+                }
+            }
+            return;
+        };
+        bvh.aabb_traverse(query, |bvh, node_index| {
+            let node = &bvh.nodes[node_index as usize];
+            for k in node.first_index..node.first_index + node.prim_count {
+                let item = bvh.primitive_indices[k as usize] as usize;
+                if overlaps(&self.boxes[item]) {
+                    visit(item);
+                }
+            }
+            true
+        });
+    }
+}

@@ -21,6 +21,7 @@
 //!   ([`persist`]).
 
 mod bvh;
+pub use bvh::BoxTree;
 pub mod import;
 mod mesh;
 mod mesh_edit;

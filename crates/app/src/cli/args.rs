@@ -26,6 +26,9 @@ Subcommands (`riss [FILE]` without one opens the editor window):
   riss edit IN --out OUT [--node PATH] [--select-triangles LIST] [--select-linked T] [--select-box VIEW WxH X0,Y0,X1,Y1]
             [--delete] [--separate NAME] [--separate-loose] [--duplicate NAME] [--flip] [--move DX,DY,DZ]...
       steps applied in order, as the editor does them; the result written to OUT
+  riss drawing SCENE --out FILE.svg|.pdf|.dxf [--views front,top,side|iso|cavalier|...] [--projection first|third]
+               [--scale 1:N] [--no-hidden] [--crease DEG] [--section DEPTH] [--json PIECES.json]
+      a drawing with exact hidden lines, at true scale, with a title block
   riss help [SUBCOMMAND]
 SCENE is an .obj, .gltf, .glb or .stl file; '-' or 'default' is the built-in default scene.
 ";
@@ -51,7 +54,7 @@ fn existing_file(text: &str) -> Result<PathBuf, String> {
         Ok(path)
     } else {
         Err(format!(
-            "no such file, and no subcommand {text:?} (subcommands: info, pick, convert, render, snap, edit)"
+            "no such file, and no subcommand {text:?} (subcommands: info, pick, convert, render, snap, edit, drawing)"
         ))
     }
 }
@@ -71,6 +74,80 @@ pub enum Command {
     Snap(SnapArgs),
     /// Edit a scene's triangles and nodes by steps applied in order, and write the result.
     Edit(EditArgs),
+    /// A drawing of the scene with exact hidden lines: SVG, PDF or DXF.
+    Drawing(DrawingArgs),
+}
+
+/// Arguments of `riss drawing`.
+#[derive(Debug, Clone, Args)]
+pub struct DrawingArgs {
+    /// The scene (.obj, .gltf, .glb, .stl, .ply; '-' or 'default' for the default scene).
+    pub scene: String,
+    /// The drawing to write: .svg, .pdf or .dxf (by the extension). Written crash-safely;
+    /// nothing is written on an error.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// The views: `front,top,side` (the default: the three Risse, aligned), or any list of
+    /// front, back, top, bottom, side (right), left, iso, dimetric, trimetric, cavalier,
+    /// cabinet, laid out in a row.
+    #[arg(long, value_name = "VIEWS", value_parser = parse_drawing_views)]
+    pub views: Option<Vec<riss_drawing::DrawingView>>,
+    /// First-angle (ISO E, the default) or third-angle (ISO A) arrangement.
+    #[arg(long, value_name = "first|third", value_parser = parse_projection_method)]
+    pub projection: Option<riss_drawing::ProjectionMethod>,
+    /// The scale, `1:N` or `N:1` (1 model unit = 1 mm at 1:1); by default the largest ISO
+    /// 5455 scale at which the views fit an A3 sheet.
+    #[arg(long, value_name = "A:B", value_parser = parse_drawing_scale)]
+    pub scale: Option<riss_drawing::Scale>,
+    /// Leave hidden lines out.
+    #[arg(long)]
+    pub no_hidden: bool,
+    /// Edges whose triangles meet at more than DEG degrees are drawn (default 30).
+    #[arg(long, value_name = "DEG", default_value_t = 30.0, value_parser = parse_crease)]
+    pub crease: f64,
+    /// A section: the fraction (0 to 1) of the depth cut away in each view.
+    #[arg(long, value_name = "DEPTH", value_parser = parse_section)]
+    pub section: Option<f64>,
+    /// The angle (degrees) of the receding axis of cavalier and cabinet views.
+    #[arg(long, value_name = "DEG", default_value_t = 45.0, value_parser = parse_crease)]
+    pub oblique_angle: f64,
+    /// Also write every piece as JSON: `[{"view", "class", "hidden_by", "node", "sheet":
+    /// [[x, y], ...], "world": [[x, y, z], ...]}]` (sheet in mm).
+    #[arg(long, value_name = "PIECES.json")]
+    pub json: Option<PathBuf>,
+}
+
+/// A comma-separated list of drawing views.
+pub fn parse_drawing_views(text: &str) -> Result<Vec<riss_drawing::DrawingView>, String> {
+    let views = text
+        .split(',')
+        .map(|name| {
+            name.parse::<riss_drawing::DrawingView>()
+                .map_err(|e| e.to_string())
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    if views.is_empty() {
+        return Err("no view given".to_owned());
+    }
+    Ok(views)
+}
+
+/// `first` or `third`.
+pub fn parse_projection_method(text: &str) -> Result<riss_drawing::ProjectionMethod, String> {
+    text.parse()
+}
+
+/// `1:N`, `N:1`.
+pub fn parse_drawing_scale(text: &str) -> Result<riss_drawing::Scale, String> {
+    text.parse()
+}
+
+/// An angle in degrees from 0 to 180.
+pub fn parse_crease(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if (0.0..=180.0).contains(&v) => Ok(v),
+        _ => Err(format!("{text:?} is not an angle from 0 to 180 degrees")),
+    }
 }
 
 /// Arguments of `riss edit`: the steps are options that may repeat; [`parse`] puts them

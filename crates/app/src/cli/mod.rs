@@ -53,6 +53,7 @@
 
 mod args;
 mod convert;
+mod drawing;
 mod edit;
 mod info;
 mod pick;
@@ -63,11 +64,12 @@ use std::ffi::OsString;
 use std::io::Write;
 
 pub use args::{
-    Cli, Command, ConvertArgs, EditArgs, EditStep, InfoArgs, ModeArg, PickArgs, PixelArg, QueryRef,
-    RenderArgs, SUBCOMMAND_HINT, ShadingArg, SizeArg, SnapArgs, ViewChoice, parse, parse_pixel,
-    parse_ray, parse_size, parse_view_choice,
+    Cli, Command, ConvertArgs, DrawingArgs, EditArgs, EditStep, InfoArgs, ModeArg, PickArgs,
+    PixelArg, QueryRef, RenderArgs, SUBCOMMAND_HINT, ShadingArg, SizeArg, SnapArgs, ViewChoice,
+    parse, parse_pixel, parse_ray, parse_size, parse_view_choice,
 };
 pub use convert::convert;
+pub use drawing::drawing;
 pub use edit::{edit, parse_triangle_list};
 pub use info::{info, info_loaded};
 pub use pick::{pick, pick_loaded};
@@ -96,6 +98,7 @@ pub fn run(cli: &Cli, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Er
         Some(Command::Render(args)) => render(args, out, err),
         Some(Command::Snap(args)) => snap(args, out, err),
         Some(Command::Edit(args)) => edit(args, out, err),
+        Some(Command::Drawing(args)) => drawing(args, out, err),
     }
 }
 

@@ -1,0 +1,258 @@
+//! One view of a scene as polylines: lines extracted, split by visibility, coincident pieces
+//! kept once, short ones dropped, and chained.
+
+use std::collections::HashMap;
+
+use glam::{DVec2, DVec3};
+use rayon::prelude::*;
+use riss_scene::{NodeId, Scene};
+
+use crate::hidden::Occluders;
+use crate::lines::{LineOptions, SectionPlane, extract_lines};
+use crate::view::DrawingView;
+
+/// What a drawing shows and how.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DrawingOptions {
+    /// Edges whose triangles meet at more than this many degrees are drawn (creases).
+    pub crease_degrees: f64,
+    /// Whether hidden lines are drawn (dashed).
+    pub hidden: bool,
+    /// A section: the fraction (0 to 1) of the scene's depth along each view's projectors
+    /// cut away from the viewer's side, as the editor's section slider.
+    pub section: Option<f64>,
+}
+
+impl Default for DrawingOptions {
+    fn default() -> Self {
+        Self {
+            crease_degrees: 30.0,
+            hidden: true,
+            section: None,
+        }
+    }
+}
+
+/// A chain of pieces of one node with one visibility.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Polyline {
+    /// The node the lines belong to.
+    pub node: NodeId,
+    /// Its path (`assembly/arm`).
+    pub path: String,
+    /// 0 for visible lines; otherwise how many surfaces lie in front (hidden).
+    pub hidden_by: u32,
+    /// The points in view units (the view's x and y before the drawing's scale).
+    pub points: Vec<DVec2>,
+    /// The world points the `points` are projections of.
+    pub world: Vec<DVec3>,
+}
+
+impl Polyline {
+    /// Whether the line is visible.
+    pub fn is_visible(&self) -> bool {
+        self.hidden_by == 0
+    }
+}
+
+/// The lines of one view.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ViewLines {
+    /// The view.
+    pub view: DrawingView,
+    /// Its polylines: visible ones first, then hidden ones, each in a fixed order.
+    pub polylines: Vec<Polyline>,
+    /// The view-space box (x, y) of the scene's shown geometry: the frame the sheet layout
+    /// aligns views by (for the principal views, exactly the world box's two axes).
+    pub bounds: [DVec2; 2],
+}
+
+/// The section plane of a view at `fraction` of the scene's depth along `projector`.
+fn section_plane(scene: &Scene, projector: DVec3, fraction: f64) -> Option<SectionPlane> {
+    let b = scene.visible_world_aabb();
+    if b.is_empty() {
+        return None;
+    }
+    let corners = (0..8).map(|i| {
+        DVec3::new(
+            if i & 1 == 0 { b.min.x } else { b.max.x },
+            if i & 2 == 0 { b.min.y } else { b.max.y },
+            if i & 4 == 0 { b.min.z } else { b.max.z },
+        )
+    });
+    let depths: Vec<f64> = corners.map(|c| c.dot(projector)).collect();
+    let near = depths.iter().copied().fold(f64::INFINITY, f64::min);
+    let far = depths.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let depth = near + (far - near) * fraction.clamp(0.0, 1.0);
+    Some(SectionPlane {
+        point: projector * depth,
+        normal: projector,
+    })
+}
+
+/// Draws one view of `scene`: every line split into visible and hidden pieces, exactly.
+/// The same input gives the same output on every run and with any number of threads.
+pub fn draw_view(scene: &Scene, view: DrawingView, options: &DrawingOptions) -> ViewLines {
+    let projection = view.projection();
+    let projector = projection.projector();
+    let section = options
+        .section
+        .and_then(|f| section_plane(scene, projector, f));
+    let lines = extract_lines(
+        scene,
+        projector,
+        &LineOptions {
+            crease_degrees: options.crease_degrees,
+            section,
+        },
+    );
+    let to_view = |p: DVec3| projection.project(p);
+    let occluders = Occluders::new(scene, &to_view, section.as_ref());
+    let epsilon = occluders.epsilon;
+    // Each line's pieces: (node, hidden_by, view a, view b, world a, world b).
+    let pieces: Vec<(NodeId, u32, DVec3, DVec3, DVec3, DVec3)> = lines
+        .par_iter()
+        .with_min_len(256)
+        .flat_map_iter(|line| {
+            let (a, b) = (to_view(line.a), to_view(line.b));
+            occluders
+                .classify(a, b)
+                .into_iter()
+                .map(move |(t0, t1, count)| {
+                    let at = |t: f64| {
+                        if t == 0.0 {
+                            (a, line.a)
+                        } else if t == 1.0 {
+                            (b, line.b)
+                        } else {
+                            (a + (b - a) * t, line.a + (line.b - line.a) * t)
+                        }
+                    };
+                    let ((va, wa), (vb, wb)) = (at(t0), at(t1));
+                    (line.node, count, va, vb, wa, wb)
+                })
+        })
+        .filter(|p| options.hidden || p.1 == 0)
+        .filter(|p| (p.3 - p.2).truncate().length() > 100.0 * epsilon)
+        .collect();
+    // Pieces that coincide on the sheet (parts touching along an edge, an edge seen
+    // exactly behind another) once: the one nearest the viewer, the first of equals (by
+    // node id), at the place of the first.
+    let key = |v: DVec3| [v.x.to_bits(), v.y.to_bits()];
+    let mut best: HashMap<([u64; 2], [u64; 2]), usize> = HashMap::new();
+    let mut order = Vec::new();
+    for (i, p) in pieces.iter().enumerate() {
+        let (ka, kb) = (key(p.2), key(p.3));
+        let k = if ka <= kb { (ka, kb) } else { (kb, ka) };
+        match best.get_mut(&k) {
+            None => {
+                best.insert(k, i);
+                order.push(k);
+            }
+            Some(j) => {
+                let depth = |q: &(NodeId, u32, DVec3, DVec3, DVec3, DVec3)| q.2.z + q.3.z;
+                if depth(p) < depth(&pieces[*j]) {
+                    *j = i;
+                }
+            }
+        }
+    }
+    let pieces: Vec<_> = order.iter().map(|k| pieces[best[k]]).collect();
+    let mut polylines = chain(scene, &pieces);
+    polylines.sort_by_key(|p| (p.hidden_by, p.node));
+    let b = scene.visible_world_aabb();
+    let bounds = if b.is_empty() {
+        [DVec2::ZERO, DVec2::ZERO]
+    } else {
+        let mut lo = DVec2::INFINITY;
+        let mut hi = DVec2::NEG_INFINITY;
+        for i in 0..8 {
+            let c = DVec3::new(
+                if i & 1 == 0 { b.min.x } else { b.max.x },
+                if i & 2 == 0 { b.min.y } else { b.max.y },
+                if i & 4 == 0 { b.min.z } else { b.max.z },
+            );
+            let v = to_view(c).truncate();
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        [lo, hi]
+    };
+    ViewLines {
+        view,
+        polylines,
+        bounds,
+    }
+}
+
+/// Joins pieces of one node and one visibility that meet end to end into polylines
+/// (greedily, in piece order, so the result is fixed).
+fn chain(scene: &Scene, pieces: &[(NodeId, u32, DVec3, DVec3, DVec3, DVec3)]) -> Vec<Polyline> {
+    let key = |v: DVec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+    type Group = (NodeId, u32);
+    let mut at_end: HashMap<(Group, [u64; 3]), Vec<usize>> = HashMap::new();
+    for (i, p) in pieces.iter().enumerate() {
+        at_end.entry(((p.0, p.1), key(p.2))).or_default().push(i);
+        at_end.entry(((p.0, p.1), key(p.3))).or_default().push(i);
+    }
+    let mut used = vec![false; pieces.len()];
+    let mut out = Vec::new();
+    let mut paths: HashMap<NodeId, String> = HashMap::new();
+    for start in 0..pieces.len() {
+        if used[start] {
+            continue;
+        }
+        used[start] = true;
+        let p = &pieces[start];
+        let group = (p.0, p.1);
+        let mut view = vec![p.2, p.3];
+        let mut world = vec![p.4, p.5];
+        // Forward from the end, then backward from the start (gathered, then prepended).
+        let mut before_view = Vec::new();
+        let mut before_world = Vec::new();
+        for forward in [true, false] {
+            loop {
+                let tip = match (forward, before_view.last()) {
+                    (true, _) => view[view.len() - 1],
+                    (false, Some(&v)) => v,
+                    (false, None) => view[0],
+                };
+                let next = at_end
+                    .get(&(group, key(tip)))
+                    .and_then(|list| list.iter().copied().find(|&j| !used[j]));
+                let Some(j) = next else { break };
+                used[j] = true;
+                let q = &pieces[j];
+                let (far_view, far_world) = if key(q.2) == key(tip) {
+                    (q.3, q.5)
+                } else {
+                    (q.2, q.4)
+                };
+                if forward {
+                    view.push(far_view);
+                    world.push(far_world);
+                } else {
+                    before_view.push(far_view);
+                    before_world.push(far_world);
+                }
+            }
+        }
+        before_view.reverse();
+        before_world.reverse();
+        before_view.extend(view);
+        before_world.extend(world);
+        let (view, world) = (before_view, before_world);
+        let path = paths
+            .entry(p.0)
+            .or_insert_with(|| scene.path(p.0).unwrap_or_default())
+            .clone();
+        out.push(Polyline {
+            node: p.0,
+            path,
+            hidden_by: p.1,
+            points: view.iter().map(|v| v.truncate()).collect(),
+            world,
+        });
+    }
+    out
+}

@@ -1,0 +1,32 @@
+//! riss-drawing: three-view drawings of riss scenes that one can measure from.
+//!
+//! - [`DrawingView`]: the six principal views, isometric, dimetric and trimetric, cavalier
+//!   and cabinet, each a [`riss_math::ParallelProjection`].
+//! - [`draw_view`]: the lines of a view ([`lines`]: silhouettes, creases, boundary and
+//!   section lines, vertices welded by exact position), split exactly into visible and
+//!   hidden pieces wherever a line crosses a projected triangle edge or pierces a triangle,
+//!   occluders found through a BVH over the projected triangles ([`riss_scene::BoxTree`]);
+//!   coincident pieces once, short ones dropped, chained into [`Polyline`]s.
+//! - [`make_sheet`]: the views at one true scale (1 model unit = 1 mm at 1:1) on an ISO A
+//!   sheet, the three Risse aligned in first- or third-angle arrangement, a title block.
+//! - Writers: [`to_svg`], [`to_pdf`], [`to_dxf`], and [`pieces_json`] (every piece with
+//!   its sheet and world points, for any tool to check a drawing).
+
+mod decor;
+mod draw;
+mod hidden;
+mod json;
+pub mod lines;
+mod sheet;
+mod svg;
+mod view;
+
+pub use decor::{Circle, Decor, Text};
+pub use draw::{DrawingOptions, Polyline, ViewLines, draw_view};
+pub use json::{PieceJson, pieces_json};
+pub use sheet::{
+    MARGIN, PlacedView, ProjectionMethod, Scale, Sheet, SheetOptions, TITLE_HEIGHT, TITLE_WIDTH,
+    ViewSet, make_sheet,
+};
+pub use svg::{HIDDEN_DASH, HIDDEN_WIDTH, VISIBLE_WIDTH, to_svg};
+pub use view::{DrawingView, UnknownView};

@@ -1,0 +1,287 @@
+//! The lines a view draws, in world space: silhouettes, creases, boundary edges (and edges
+//! of three or more triangles), and section lines, with vertices welded by exact position.
+
+use std::collections::HashMap;
+
+use glam::{DAffine3, DVec3};
+use rayon::prelude::*;
+use riss_scene::{Mesh, MeshId, NodeId, Scene};
+
+/// What makes a line a line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LineKind {
+    /// An edge used by one triangle, or by three or more.
+    Boundary,
+    /// An edge between a triangle facing the viewer and one facing away.
+    Silhouette,
+    /// An edge whose two triangles meet at more than the crease angle.
+    Crease,
+    /// Where the section plane cuts a triangle.
+    Section,
+}
+
+/// A line segment of one node, in world coordinates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Line {
+    /// The node it belongs to.
+    pub node: NodeId,
+    /// What it is.
+    pub kind: LineKind,
+    /// One end.
+    pub a: DVec3,
+    /// The other end.
+    pub b: DVec3,
+}
+
+/// A plane that cuts the scene for a section view: what lies on the viewer's side of it
+/// (`normal . (p - point) < 0`, the normal pointing away from the viewer) is cut away.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SectionPlane {
+    /// A point of the plane.
+    pub point: DVec3,
+    /// Unit normal, pointing away from the viewer (into what is kept).
+    pub normal: DVec3,
+}
+
+impl SectionPlane {
+    /// Signed distance: negative on the cut-away side.
+    pub fn distance(&self, p: DVec3) -> f64 {
+        self.normal.dot(p - self.point)
+    }
+
+    /// The part of segment a-b that is kept, if any.
+    pub fn clip_segment(&self, a: DVec3, b: DVec3) -> Option<(DVec3, DVec3)> {
+        let (da, db) = (self.distance(a), self.distance(b));
+        match (da >= 0.0, db >= 0.0) {
+            (true, true) => Some((a, b)),
+            (false, false) => None,
+            (true, false) => Some((a, a + (b - a) * (da / (da - db)))),
+            (false, true) => Some((a + (b - a) * (da / (da - db)), b)),
+        }
+    }
+
+    /// The kept part of a triangle as up to two triangles.
+    pub fn clip_triangle(&self, t: [DVec3; 3]) -> Vec<[DVec3; 3]> {
+        let d = t.map(|p| self.distance(p));
+        if d.iter().all(|&x| x >= 0.0) {
+            return vec![t];
+        }
+        if d.iter().all(|&x| x < 0.0) {
+            return Vec::new();
+        }
+        let mut polygon = Vec::with_capacity(4);
+        for i in 0..3 {
+            let j = (i + 1) % 3;
+            if d[i] >= 0.0 {
+                polygon.push(t[i]);
+            }
+            if (d[i] >= 0.0) != (d[j] >= 0.0) {
+                polygon.push(t[i] + (t[j] - t[i]) * (d[i] / (d[i] - d[j])));
+            }
+        }
+        (1..polygon.len() - 1)
+            .map(|k| [polygon[0], polygon[k], polygon[k + 1]])
+            .collect()
+    }
+
+    /// Where the plane cuts a triangle: a segment, when it crosses it.
+    pub fn cut_triangle(&self, t: [DVec3; 3]) -> Option<(DVec3, DVec3)> {
+        let d = t.map(|p| self.distance(p));
+        let mut points = Vec::with_capacity(2);
+        for i in 0..3 {
+            let j = (i + 1) % 3;
+            if (d[i] < 0.0) != (d[j] < 0.0) {
+                points.push(t[i] + (t[j] - t[i]) * (d[i] / (d[i] - d[j])));
+            }
+        }
+        (points.len() == 2).then(|| (points[0], points[1]))
+    }
+}
+
+/// Which lines to extract.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LineOptions {
+    /// Edges whose triangles meet at more than this many degrees are creases.
+    pub crease_degrees: f64,
+    /// The section plane, if the view is a section.
+    pub section: Option<SectionPlane>,
+}
+
+impl Default for LineOptions {
+    fn default() -> Self {
+        Self {
+            crease_degrees: 30.0,
+            section: None,
+        }
+    }
+}
+
+/// The edges of a mesh with vertices welded by exact position: each edge once, with the
+/// triangles using it (degenerate triangles are left out: they have no direction).
+pub(crate) struct MeshEdges {
+    /// (vertex a, vertex b) of each edge, as indices of the mesh's positions.
+    ends: Vec<[u32; 2]>,
+    /// The triangles of edge `e`: `triangles[start[e]..start[e + 1]]`.
+    start: Vec<u32>,
+    triangles: Vec<u32>,
+}
+
+/// A vertex position as exact bits (-0.0 taken as 0.0).
+fn weld_key(p: glam::Vec3) -> [u32; 3] {
+    [p.x + 0.0, p.y + 0.0, p.z + 0.0].map(f32::to_bits)
+}
+
+impl MeshEdges {
+    pub(crate) fn of(mesh: &Mesh) -> Self {
+        let positions = mesh.positions();
+        let mut welded: HashMap<[u32; 3], u32> = HashMap::with_capacity(positions.len());
+        let mut first_of: Vec<u32> = Vec::new();
+        let ids: Vec<u32> = positions
+            .iter()
+            .enumerate()
+            .map(|(v, &p)| {
+                let next = welded.len() as u32;
+                let id = *welded.entry(weld_key(p)).or_insert(next);
+                if id == next {
+                    first_of.push(v as u32);
+                }
+                id
+            })
+            .collect();
+        let mut half: Vec<(u32, u32, u32)> = Vec::with_capacity(mesh.triangle_count() * 3);
+        for (t, tri) in mesh.triangles().iter().enumerate() {
+            let w = tri.map(|v| ids[v as usize]);
+            if w[0] == w[1] || w[1] == w[2] || w[0] == w[2] {
+                continue;
+            }
+            let [a, b, c] = mesh.triangle_vertices(t);
+            if (b - a).cross(c - a) == DVec3::ZERO {
+                continue;
+            }
+            for k in 0..3 {
+                let (x, y) = (w[k], w[(k + 1) % 3]);
+                half.push((x.min(y), x.max(y), t as u32));
+            }
+        }
+        half.par_sort_unstable();
+        let mut ends = Vec::new();
+        let mut start = Vec::new();
+        let mut triangles = Vec::with_capacity(half.len());
+        let mut previous = None;
+        for &(a, b, t) in &half {
+            if previous != Some((a, b)) {
+                previous = Some((a, b));
+                ends.push([first_of[a as usize], first_of[b as usize]]);
+                start.push(triangles.len() as u32);
+            }
+            triangles.push(t);
+        }
+        start.push(triangles.len() as u32);
+        Self {
+            ends,
+            start,
+            triangles,
+        }
+    }
+}
+
+/// The lines of every shown node of `scene` for a view whose projectors run along
+/// `projector` (world, unit, away from the viewer), in a fixed order (nodes in id order,
+/// edges in welded-vertex order).
+pub fn extract_lines(scene: &Scene, projector: DVec3, options: &LineOptions) -> Vec<Line> {
+    let mut edges_of: HashMap<MeshId, MeshEdges> = HashMap::new();
+    let mut out = Vec::new();
+    let cos_crease = options.crease_degrees.clamp(0.0, 180.0).to_radians().cos();
+    for (id, node) in scene.nodes() {
+        if !node.effectively_visible() {
+            continue;
+        }
+        let Some(mesh_id) = node.mesh() else { continue };
+        let Some(mesh) = scene.mesh(mesh_id) else {
+            continue;
+        };
+        if node.local_from_world().is_none() {
+            continue;
+        }
+        let edges = edges_of
+            .entry(mesh_id)
+            .or_insert_with(|| MeshEdges::of(mesh));
+        let world = node.world_from_local();
+        out.extend(node_lines(id, mesh, edges, &world, projector, cos_crease));
+        if let Some(plane) = &options.section {
+            for t in 0..mesh.triangle_count() {
+                let tri = mesh.triangle_vertices(t).map(|p| world.transform_point3(p));
+                if let Some((a, b)) = plane.cut_triangle(tri) {
+                    out.push(Line {
+                        node: id,
+                        kind: LineKind::Section,
+                        a,
+                        b,
+                    });
+                }
+            }
+        }
+    }
+    match &options.section {
+        None => out,
+        Some(plane) => out
+            .into_iter()
+            .filter_map(|line| {
+                if line.kind == LineKind::Section {
+                    return Some(line);
+                }
+                plane
+                    .clip_segment(line.a, line.b)
+                    .map(|(a, b)| Line { a, b, ..line })
+            })
+            .collect(),
+    }
+}
+
+/// The lines of one node.
+fn node_lines(
+    node: NodeId,
+    mesh: &Mesh,
+    edges: &MeshEdges,
+    world: &DAffine3,
+    projector: DVec3,
+    cos_crease: f64,
+) -> Vec<Line> {
+    let normal = |t: u32| {
+        let [a, b, c] = mesh
+            .triangle_vertices(t as usize)
+            .map(|p| world.transform_point3(p));
+        (b - a).cross(c - a).normalize_or_zero()
+    };
+    (0..edges.ends.len())
+        .into_par_iter()
+        .with_min_len(4096)
+        .filter_map(|e| {
+            let around = &edges.triangles[edges.start[e] as usize..edges.start[e + 1] as usize];
+            let kind = match around {
+                [_] => LineKind::Boundary,
+                [t, u] => {
+                    let (n, m) = (normal(*t), normal(*u));
+                    let (fn_, fm) = (n.dot(projector), m.dot(projector));
+                    if (fn_ < 0.0) != (fm < 0.0) {
+                        LineKind::Silhouette
+                    } else if n.dot(m) < cos_crease - 1e-12 {
+                        LineKind::Crease
+                    } else {
+                        return None;
+                    }
+                }
+                _ => LineKind::Boundary,
+            };
+            let [a, b] = edges.ends[e];
+            let p = |v: u32| world.transform_point3(mesh.positions()[v as usize].as_dvec3());
+            Some(Line {
+                node,
+                kind,
+                a: p(a),
+                b: p(b),
+            })
+        })
+        .collect()
+}

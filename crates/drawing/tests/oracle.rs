@@ -1,0 +1,321 @@
+//! Hidden lines against a brute-force oracle: sample points inside every visible piece are
+//! seen (nothing along the ray to the viewer), those inside hidden pieces are not, and
+//! every seen sample point of every extracted line lies on a visible piece. Random scenes
+//! of boxes and cylinders (nested, touching, coplanar, mirrored and scaled nodes) and the
+//! default scene, in principal, axonometric and oblique views.
+
+use glam::{DQuat, DVec2, DVec3, Vec3};
+use riss_drawing::lines::{LineOptions, extract_lines};
+use riss_drawing::{DrawingOptions, DrawingView, draw_view};
+use riss_math::{Ray, WatertightRay};
+use riss_scene::{Mesh, Scene, Transform};
+
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn cuboid() -> Mesh {
+    let p: Vec<Vec3> = (0..8)
+        .map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32) - 0.5)
+        .collect();
+    let indices = [
+        0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6,
+        1, 3, 5, 3, 7, 5,
+    ];
+    Mesh::new("box", p, &indices, None, [1.0; 4]).unwrap()
+}
+
+fn cylinder(segments: u32) -> Mesh {
+    let mut p = Vec::new();
+    for k in 0..segments {
+        let a = k as f32 / segments as f32 * std::f32::consts::TAU;
+        p.push(Vec3::new(0.5 * a.cos(), -0.5, 0.5 * a.sin()));
+        p.push(Vec3::new(0.5 * a.cos(), 0.5, 0.5 * a.sin()));
+    }
+    let (bottom, top) = (p.len() as u32, p.len() as u32 + 1);
+    p.push(Vec3::new(0.0, -0.5, 0.0));
+    p.push(Vec3::new(0.0, 0.5, 0.0));
+    let mut indices = Vec::new();
+    for k in 0..segments {
+        let (a0, a1) = (2 * k, 2 * k + 1);
+        let (b0, b1) = (2 * ((k + 1) % segments), 2 * ((k + 1) % segments) + 1);
+        indices.extend([a0, a1, b0, b0, a1, b1, bottom, a0, b0, top, b1, a1]);
+    }
+    Mesh::new("cylinder", p, &indices, None, [1.0; 4]).unwrap()
+}
+
+/// Boxes and cylinders: some nested in a parent with its own transform, two touching
+/// face to face (coplanar), one mirrored, one scaled non-uniformly.
+fn random_scene(rng: &mut Rng) -> Scene {
+    let mut scene = Scene::new();
+    let b = scene.add_mesh(cuboid());
+    let c = scene.add_mesh(cylinder(12));
+    let group = scene
+        .add_node(
+            None,
+            "group",
+            Transform {
+                translation: DVec3::new(0.3, 0.1, -0.2),
+                rotation: DQuat::from_rotation_y(0.4),
+                scale: DVec3::ONE,
+            },
+            None,
+        )
+        .unwrap();
+    for k in 0..6 {
+        let mesh = if rng.next() % 2 == 0 { b } else { c };
+        let t = Transform {
+            translation: DVec3::new(
+                rng.unit() * 4.0 - 2.0,
+                rng.unit() * 2.0,
+                rng.unit() * 4.0 - 2.0,
+            ),
+            rotation: DQuat::from_euler(glam::EulerRot::YXZ, rng.unit() * 3.0, rng.unit(), 0.0),
+            scale: DVec3::new(0.5 + rng.unit(), 0.5 + rng.unit(), 0.5 + rng.unit()),
+        };
+        let parent = (k % 3 == 0).then_some(group);
+        scene
+            .add_node(parent, format!("part{k}"), t, Some(mesh))
+            .unwrap();
+    }
+    // Two boxes touching face to face, and a mirrored one.
+    let at = DVec3::new(rng.unit(), 0.0, rng.unit());
+    scene
+        .add_node(None, "touch_a", Transform::from_translation(at), Some(b))
+        .unwrap();
+    scene
+        .add_node(
+            None,
+            "touch_b",
+            Transform::from_translation(at + DVec3::X),
+            Some(b),
+        )
+        .unwrap();
+    let mirrored = Transform {
+        translation: DVec3::new(-1.0, 1.5, 1.0),
+        rotation: DQuat::IDENTITY,
+        scale: DVec3::new(-1.0, 0.7, 1.2),
+    };
+    scene.add_node(None, "mirrored", mirrored, Some(c)).unwrap();
+    scene
+}
+
+/// Whether anything of the scene lies along the ray from `p` towards the viewer (the
+/// projector reversed), beyond a tolerance of the scene's size: every triangle tested.
+fn seen(scene: &Scene, p: DVec3, projector: DVec3, tolerance: f64) -> bool {
+    let ray = Ray::new(p, -projector).unwrap();
+    for (_, node) in scene.nodes() {
+        let Some(mesh) = node.mesh().and_then(|m| scene.mesh(m)) else {
+            continue;
+        };
+        if !node.effectively_visible() {
+            continue;
+        }
+        let world = node.world_from_local();
+        let watertight = WatertightRay::new(&ray);
+        for t in 0..mesh.triangle_count() {
+            let [a, b, c] = mesh.triangle_vertices(t).map(|v| world.transform_point3(v));
+            // A face seen edge-on (the ray in its plane, to rounding) hides nothing: a ray
+            // grazing it hits it anywhere along its length by rounding alone.
+            let normal = (b - a).cross(c - a).normalize_or_zero();
+            if normal.dot(projector).abs() < 1e-6 {
+                continue;
+            }
+            if let Some(hit) = watertight.intersect(a, b, c, f64::INFINITY)
+                && hit.t > tolerance
+            {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// Whether `p` is seen, or `None` when that is ambiguous: the point lies within a hair
+/// (on the sheet) of the outline of a triangle in front of it, where which side a ray
+/// grazing that edge falls on decides nothing about the drawing.
+fn seen_clearly(
+    scene: &Scene,
+    projection: &riss_math::ParallelProjection,
+    p: DVec3,
+    tolerance: f64,
+    hair: f64,
+) -> Option<bool> {
+    let q = projection.project(p);
+    for (_, node) in scene.nodes() {
+        let Some(mesh) = node.mesh().and_then(|m| scene.mesh(m)) else {
+            continue;
+        };
+        let world = node.world_from_local();
+        for t in 0..mesh.triangle_count() {
+            let v = mesh
+                .triangle_vertices(t)
+                .map(|c| projection.project(world.transform_point3(c)));
+            if v.iter().all(|c| c.z >= q.z - tolerance) {
+                continue;
+            }
+            for k in 0..3 {
+                let (a, b) = (v[k], v[(k + 1) % 3]);
+                let d = (b - a).truncate();
+                if d.length() == 0.0 {
+                    continue;
+                }
+                let s = ((q - a).truncate().dot(d) / d.length_squared()).clamp(0.0, 1.0);
+                let near = a + (b - a) * s;
+                if (near.truncate() - q.truncate()).length() < hair && near.z < q.z - tolerance {
+                    return None;
+                }
+            }
+        }
+    }
+    Some(seen(scene, p, projection.projector(), tolerance))
+}
+
+/// Distance from `p` to segment a-b (2D).
+fn to_segment(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let d = b - a;
+    let s = ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0);
+    (a + d * s - p).length()
+}
+
+fn check(scene: &Scene, view: DrawingView, what: &str) -> (usize, usize, usize) {
+    let drawing = draw_view(scene, view, &DrawingOptions::default());
+    let projection = view.projection();
+    let projector = projection.projector();
+    let size = scene.visible_world_aabb().size().max_element();
+    let tolerance = 1e-9 * size.max(1.0) * 10.0;
+    let hair = 1e-6 * size.max(1.0);
+    let (mut visible_samples, mut hidden_samples, mut ambiguous) = (0, 0, 0);
+    for polyline in &drawing.polylines {
+        for pair in polyline.world.windows(2) {
+            let (a, b) = (pair[0], pair[1]);
+            let length = (projection.project(b) - projection.project(a))
+                .truncate()
+                .length();
+            if length < 1e-6 * size {
+                continue;
+            }
+            for s in [0.31, 0.5, 0.69] {
+                let p = a + (b - a) * s;
+                let Some(is_seen) = seen_clearly(scene, &projection, p, tolerance, hair) else {
+                    ambiguous += 1;
+                    continue;
+                };
+                assert_eq!(
+                    is_seen,
+                    polyline.is_visible(),
+                    "{what} {view}: {} piece of {} at {p} (from {a} to {b}) is {} by brute force",
+                    if polyline.is_visible() {
+                        "visible"
+                    } else {
+                        "hidden"
+                    },
+                    polyline.path,
+                    if is_seen { "seen" } else { "not seen" }
+                );
+                if is_seen {
+                    visible_samples += 1;
+                } else {
+                    hidden_samples += 1;
+                }
+            }
+        }
+    }
+    // Completeness: every seen sample of every extracted line is on a visible piece.
+    let lines = extract_lines(scene, projector, &LineOptions::default());
+    let visible: Vec<(DVec2, DVec2)> = drawing
+        .polylines
+        .iter()
+        .filter(|p| p.is_visible())
+        .flat_map(|p| {
+            p.points
+                .windows(2)
+                .map(|w| (w[0], w[1]))
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    for line in &lines {
+        for s in [0.23, 0.5, 0.77] {
+            let p = line.a + (line.b - line.a) * s;
+            if seen_clearly(scene, &projection, p, tolerance, hair) != Some(true) {
+                continue;
+            }
+            let q = projection.project(p).truncate();
+            let near = visible
+                .iter()
+                .map(|&(a, b)| to_segment(q, a, b))
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                near < 1e-7 * size.max(1.0),
+                "{what} {view}: seen point {p} of a {:?} line of node {} is on no visible piece ({near})",
+                line.kind,
+                line.node
+            );
+        }
+    }
+    (visible_samples, hidden_samples, ambiguous)
+}
+
+const VIEWS: [DrawingView; 8] = [
+    DrawingView::Front,
+    DrawingView::Top,
+    DrawingView::Right,
+    DrawingView::Left,
+    DrawingView::Isometric,
+    DrawingView::Dimetric,
+    DrawingView::Cavalier(45.0),
+    DrawingView::Cabinet(30.0),
+];
+
+#[test]
+fn pieces_agree_with_brute_force_on_random_scenes() {
+    let mut rng = Rng(0x5EED_0F_D2A3_1A65);
+    let (mut seen_total, mut hidden_total, mut ambiguous_total) = (0, 0, 0);
+    for round in 0..6 {
+        let scene = random_scene(&mut rng);
+        for view in VIEWS {
+            let (v, h, a) = check(&scene, view, &format!("scene {round}"));
+            seen_total += v;
+            hidden_total += h;
+            ambiguous_total += a;
+        }
+    }
+    assert!(
+        seen_total > 1000 && hidden_total > 1000,
+        "{seen_total} seen, {hidden_total} hidden"
+    );
+    assert!(
+        ambiguous_total * 20 < seen_total + hidden_total,
+        "{ambiguous_total} ambiguous samples of {}",
+        seen_total + hidden_total
+    );
+}
+
+#[test]
+fn pieces_agree_with_brute_force_on_the_default_scene() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/default_scene.gltf"
+    );
+    let imported = riss_scene::import::import_file(std::path::Path::new(path)).unwrap();
+    let scene = Scene::from_imported(imported).unwrap();
+    for view in VIEWS {
+        // Built of axis-aligned parts resting on each other, the default scene has many
+        // edges exactly behind others (a box's back edges behind its front ones): those
+        // samples are ambiguous, the rest must agree.
+        let (seen, hidden, ambiguous) = check(&scene, view, "default scene");
+        assert!(
+            seen + hidden > 200 && ambiguous < seen + hidden,
+            "{view}: {ambiguous} ambiguous, {seen} seen, {hidden} hidden"
+        );
+    }
+}
