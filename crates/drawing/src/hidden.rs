@@ -97,23 +97,30 @@ impl Occluders {
         // nearer face is behind it (a ray from it to the viewer grazes that face's edge);
         // the depth test keeps a face's own edges and coplanar neighbours visible.
         let eps = self.epsilon;
-        if d.iter().any(|&x| x < -eps) {
-            return false;
-        }
         let depth = if d.iter().all(|&x| x > eps) {
             let w_a = (b - q).perp_dot(c - q) / area;
             let w_b = (c - q).perp_dot(a - q) / area;
             w_a * t[0].z + w_b * t[1].z + (1.0 - w_a - w_b) * t[2].z
         } else {
-            // On the outline: the depth of the nearest edge there (barycentric depth
-            // extrapolates wildly for faces seen nearly edge-on).
-            let k = (0..3)
-                .min_by(|&i, &j| d[i].abs().total_cmp(&d[j].abs()))
-                .unwrap_or(0);
-            let (u, v) = (t[k], t[(k + 1) % 3]);
-            let e = (v - u).truncate();
-            let s = ((q - u.truncate()).dot(e) / e.length_squared()).clamp(0.0, 1.0);
-            u.z + (v.z - u.z) * s
+            // Near or on the outline: within the tolerance of one of the three edges (as
+            // segments, not lines, which run on far past a sharp corner), at that edge's
+            // depth there (barycentric depth extrapolates wildly for faces seen nearly
+            // edge-on).
+            let mut nearest: Option<(f64, f64)> = None;
+            for k in 0..3 {
+                let (u, v) = (t[k], t[(k + 1) % 3]);
+                let e = (v - u).truncate();
+                let s = ((q - u.truncate()).dot(e) / e.length_squared()).clamp(0.0, 1.0);
+                let on = u + (v - u) * s;
+                let gap = (on.truncate() - q).length();
+                if nearest.is_none_or(|(g, _)| gap < g) {
+                    nearest = Some((gap, on.z));
+                }
+            }
+            match nearest {
+                Some((gap, z)) if gap <= eps || d.iter().all(|&x| x >= 0.0) => z,
+                _ => return false,
+            }
         };
         depth < p.z - eps
     }

@@ -9,21 +9,26 @@
 //!   coincident pieces once, short ones dropped, chained into [`Polyline`]s.
 //! - [`make_sheet`]: the views at one true scale (1 model unit = 1 mm at 1:1) on an ISO A
 //!   sheet, the three Risse aligned in first- or third-angle arrangement, a title block.
-//! - Writers: [`to_svg`], [`to_pdf`], [`to_dxf`], and [`pieces_json`] (every piece with
-//!   its sheet and world points, for any tool to check a drawing).
+//! - Writers: [`to_svg`], [`to_pdf`] (vector, one page of the sheet's size), [`to_dxf`]
+//!   (model units, layers VISIBLE and HIDDEN), and [`pieces_json`] (every piece with its
+//!   sheet and world points, for any tool to check a drawing).
 
 mod decor;
 mod draw;
+mod dxf_out;
 mod hidden;
 mod json;
 pub mod lines;
+mod pdf;
 mod sheet;
 mod svg;
 mod view;
 
 pub use decor::{Circle, Decor, Text};
 pub use draw::{DrawingOptions, Polyline, ViewLines, draw_view};
+pub use dxf_out::to_dxf;
 pub use json::{PieceJson, pieces_json};
+pub use pdf::to_pdf;
 pub use sheet::{
     MARGIN, PlacedView, ProjectionMethod, Scale, Sheet, SheetOptions, TITLE_HEIGHT, TITLE_WIDTH,
     ViewSet, make_sheet,

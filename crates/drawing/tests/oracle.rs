@@ -72,7 +72,7 @@ fn random_scene(rng: &mut Rng) -> Scene {
         )
         .unwrap();
     for k in 0..6 {
-        let mesh = if rng.next() % 2 == 0 { b } else { c };
+        let mesh = if rng.next().is_multiple_of(2) { b } else { c };
         let t = Transform {
             translation: DVec3::new(
                 rng.unit() * 4.0 - 2.0,
@@ -278,7 +278,7 @@ const VIEWS: [DrawingView; 8] = [
 
 #[test]
 fn pieces_agree_with_brute_force_on_random_scenes() {
-    let mut rng = Rng(0x5EED_0F_D2A3_1A65);
+    let mut rng = Rng(0x5EED_0FD2_A31A_6500);
     let (mut seen_total, mut hidden_total, mut ambiguous_total) = (0, 0, 0);
     for round in 0..6 {
         let scene = random_scene(&mut rng);

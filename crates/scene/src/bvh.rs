@@ -292,7 +292,7 @@ pub(crate) fn cwbvh_area(bvh: &CwBvh) -> f64 {
         .sum()
 }
 
-/// A BVH over boxes for region queries, built with the guards of [`build_cwbvh`]: when
+/// A BVH over boxes for region queries, built with the guards of the mesh BVHs: when
 /// obvhs cannot build one safely (non-finite or huge boxes, thousands of equal centres),
 /// every box is tested instead. What other crates (riss-drawing's occluder search) use,
 /// so that obvhs's traversal and its pitfalls stay in one place.

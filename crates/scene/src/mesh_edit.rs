@@ -340,7 +340,7 @@ impl Mesh {
         Ok(())
     }
 
-    /// The surface-area measure of the BVH's quality (see [`crate::bvh`]): a rebuild is
+    /// The surface-area measure of the BVH's quality (summed child box areas): a rebuild is
     /// worth it when a refitted tree's measure has grown well past the built one's.
     /// 0 without a BVH.
     pub fn bvh_area(&self) -> f64 {

@@ -91,7 +91,7 @@ pub struct DrawingArgs {
     /// front, back, top, bottom, side (right), left, iso, dimetric, trimetric, cavalier,
     /// cabinet, laid out in a row.
     #[arg(long, value_name = "VIEWS", value_parser = parse_drawing_views)]
-    pub views: Option<Vec<riss_drawing::DrawingView>>,
+    pub views: Option<DrawingViews>,
     /// First-angle (ISO E, the default) or third-angle (ISO A) arrangement.
     #[arg(long, value_name = "first|third", value_parser = parse_projection_method)]
     pub projection: Option<riss_drawing::ProjectionMethod>,
@@ -117,8 +117,12 @@ pub struct DrawingArgs {
     pub json: Option<PathBuf>,
 }
 
+/// The views `--views` lists, in order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DrawingViews(pub Vec<riss_drawing::DrawingView>);
+
 /// A comma-separated list of drawing views.
-pub fn parse_drawing_views(text: &str) -> Result<Vec<riss_drawing::DrawingView>, String> {
+pub fn parse_drawing_views(text: &str) -> Result<DrawingViews, String> {
     let views = text
         .split(',')
         .map(|name| {
@@ -129,7 +133,7 @@ pub fn parse_drawing_views(text: &str) -> Result<Vec<riss_drawing::DrawingView>,
     if views.is_empty() {
         return Err("no view given".to_owned());
     }
-    Ok(views)
+    Ok(DrawingViews(views))
 }
 
 /// `first` or `third`.

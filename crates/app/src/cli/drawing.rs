@@ -4,7 +4,8 @@
 use std::io::Write;
 
 use riss_drawing::{
-    DrawingOptions, DrawingView, SheetOptions, ViewSet, make_sheet, pieces_json, to_svg,
+    DrawingOptions, DrawingView, SheetOptions, ViewSet, make_sheet, pieces_json, to_dxf, to_pdf,
+    to_svg,
 };
 use riss_editor::files::{SceneSource, load_scene};
 use riss_scene::persist::atomic_write;
@@ -16,6 +17,8 @@ use crate::Error;
 /// The sheet's output format.
 enum Format {
     Svg,
+    Pdf,
+    Dxf,
 }
 
 /// Runs `riss drawing`; one line to `out` saying what was written.
@@ -28,6 +31,8 @@ pub fn drawing(args: &DrawingArgs, out: &mut dyn Write, err: &mut dyn Write) -> 
         .as_deref()
     {
         Some("svg") => Format::Svg,
+        Some("pdf") => Format::Pdf,
+        Some("dxf") => Format::Dxf,
         _ => {
             return Err(Error::DrawingOption(format!(
                 "--out {}: the extension must be .svg, .pdf or .dxf",
@@ -50,9 +55,10 @@ pub fn drawing(args: &DrawingArgs, out: &mut dyn Write, err: &mut dyn Write) -> 
     warn_all(&loaded, err)?;
     let views = match &args.views {
         None => ViewSet::ThreeViews,
-        Some(list) if is_three_views(list) => ViewSet::ThreeViews,
+        Some(list) if is_three_views(&list.0) => ViewSet::ThreeViews,
         Some(list) => ViewSet::Views(
-            list.iter()
+            list.0
+                .iter()
                 .map(|&v| match v {
                     DrawingView::Cavalier(_) => DrawingView::Cavalier(args.oblique_angle),
                     DrawingView::Cabinet(_) => DrawingView::Cabinet(args.oblique_angle),
@@ -76,6 +82,9 @@ pub fn drawing(args: &DrawingArgs, out: &mut dyn Write, err: &mut dyn Write) -> 
     let sheet = make_sheet(&loaded.scene, &options);
     let bytes = match format {
         Format::Svg => to_svg(&sheet).into_bytes(),
+        Format::Pdf => to_pdf(&sheet),
+        Format::Dxf => to_dxf(&sheet)
+            .map_err(|e| Error::DrawingOption(format!("{}: {e}", args.out.display())))?,
     };
     let json = match &args.json {
         Some(_) => Some(serde_json::to_vec_pretty(&pieces_json(&sheet))?),
