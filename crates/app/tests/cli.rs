@@ -1354,3 +1354,122 @@ fn edit_errors_name_the_step_and_write_nothing() {
     assert!(err.contains("no triangles selected"), "{err}");
     assert!(out.exists());
 }
+
+#[test]
+fn drawing_writes_svg_pdf_dxf_and_json_pieces() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["sheet.svg", "sheet.pdf", "sheet.dxf"] {
+        let out = dir.path().join(name);
+        let json = dir.path().join(format!("{name}.json"));
+        let (text, _) = run(&[
+            "drawing",
+            "default",
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+            json.to_str().unwrap(),
+            "--projection",
+            "third",
+            "--scale",
+            "10:1",
+        ])
+        .unwrap();
+        assert!(
+            text.contains("3 view(s)") && text.contains("scale 10:1"),
+            "{text}"
+        );
+        let bytes = std::fs::read(&out).unwrap();
+        match name {
+            "sheet.svg" => assert!(bytes.starts_with(b"<?xml")),
+            "sheet.pdf" => assert!(bytes.starts_with(b"%PDF-")),
+            _ => assert!(String::from_utf8_lossy(&bytes).contains("LWPOLYLINE")),
+        }
+        let pieces: Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+        let pieces = pieces.as_array().unwrap();
+        assert!(!pieces.is_empty());
+        for piece in pieces {
+            for field in ["view", "class", "node", "sheet", "world"] {
+                assert!(piece.get(field).is_some(), "{field} in {piece}");
+            }
+            assert!(matches!(
+                piece["class"].as_str(),
+                Some("visible" | "hidden")
+            ));
+            assert!(matches!(
+                piece["view"].as_str(),
+                Some("front" | "top" | "right")
+            ));
+        }
+    }
+    // Pictorial views, no hidden lines, a crease angle and a section.
+    let out = dir.path().join("iso.svg");
+    let json = dir.path().join("iso.json");
+    run(&[
+        "drawing",
+        "default",
+        "--out",
+        out.to_str().unwrap(),
+        "--views",
+        "iso,cabinet",
+        "--no-hidden",
+        "--crease",
+        "60",
+        "--section",
+        "0.5",
+        "--json",
+        json.to_str().unwrap(),
+    ])
+    .unwrap();
+    let pieces: Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert!(
+        pieces
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|p| p["class"] == "visible")
+    );
+    let svg = std::fs::read_to_string(&out).unwrap();
+    assert!(svg.contains(r#"id="view-iso""#) && svg.contains(r#"id="view-cabinet""#));
+}
+
+#[test]
+fn drawing_refuses_bad_arguments_naming_them_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("never.svg");
+    let out = out.to_str().unwrap();
+    for (args, named) in [
+        (vec!["--views", "front,sideways"], "--views"),
+        (vec!["--scale", "0:1"], "--scale"),
+        (vec!["--scale", "1:-2"], "--scale"),
+        (vec!["--projection", "fourth"], "--projection"),
+    ] {
+        let mut full = vec!["drawing", "default", "--out", out];
+        full.extend(args);
+        let message = run(&full).err().unwrap().to_string();
+        assert!(message.contains(named), "{message}");
+    }
+    let missing = dir.path().join("no/such/folder/sheet.svg");
+    let message = run(&["drawing", "default", "--out", missing.to_str().unwrap()])
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        message.contains("does not exist") && message.contains("no/such/folder"),
+        "{message}"
+    );
+    let message = run(&[
+        "drawing",
+        "default",
+        "--out",
+        dir.path().join("x.png").to_str().unwrap(),
+    ])
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(message.contains(".svg, .pdf or .dxf"), "{message}");
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "nothing written"
+    );
+}

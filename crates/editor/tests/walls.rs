@@ -1,7 +1,8 @@
 //! The crate walls of docs/architecture.md, read from `cargo metadata`: the plain-logic
-//! crates (riss-math, riss-scene, riss-editor) reach no GPU, window or renderer crate,
-//! directly or through another crate, and riss-render reaches neither the scene nor the
-//! editor. Dev-dependencies do not count (tests may use anything).
+//! crates (riss-math, riss-scene, riss-editor, riss-drawing) reach no GPU, window or
+//! renderer crate, directly or through another crate; riss-drawing builds on riss-math and
+//! riss-scene only (not the editor); riss-render reaches neither the scene nor the editor.
+//! Dev-dependencies do not count (tests may use anything).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::process::Command;
@@ -13,7 +14,21 @@ const WALLS: &[(&str, &[&str])] = &[
     ("riss-math", PLAIN_LOGIC_MUST_NOT_REACH),
     ("riss-scene", PLAIN_LOGIC_MUST_NOT_REACH),
     ("riss-editor", PLAIN_LOGIC_MUST_NOT_REACH),
-    ("riss-render", &["riss-scene", "riss-editor"]),
+    (
+        "riss-drawing",
+        &[
+            "egui",
+            "eframe",
+            "winit",
+            "wgpu",
+            "riss-render",
+            "riss-editor",
+        ],
+    ),
+    (
+        "riss-render",
+        &["riss-scene", "riss-editor", "riss-drawing"],
+    ),
 ];
 
 const PLAIN_LOGIC_MUST_NOT_REACH: &[&str] = &["egui", "eframe", "winit", "wgpu", "riss-render"];
@@ -127,7 +142,7 @@ fn the_workspace_keeps_its_walls() {
     let graph = graph(&workspace_metadata());
     // The app is where the walls meet: it must see everything, or the check checks
     // nothing.
-    for name in ["riss-editor", "riss-render", "egui", "wgpu"] {
+    for name in ["riss-editor", "riss-render", "riss-drawing", "egui", "wgpu"] {
         assert!(path(&graph, "riss", name).is_some(), "riss reaches {name}");
     }
     let broken = violations(&graph);

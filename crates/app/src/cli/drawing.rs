@@ -67,7 +67,13 @@ pub fn drawing(args: &DrawingArgs, out: &mut dyn Write, err: &mut dyn Write) -> 
                 .collect(),
         ),
     };
-    let title = loaded.source.label();
+    // The title block names the scene by its file name, not the path it was opened by.
+    let title = match &loaded.source {
+        SceneSource::File(path) => path
+            .file_name()
+            .map_or_else(|| loaded.source.label(), |n| n.to_string_lossy().into_owned()),
+        SceneSource::Default => loaded.source.label(),
+    };
     let options = SheetOptions {
         views,
         method: args.projection.unwrap_or_default(),
