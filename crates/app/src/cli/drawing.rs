@@ -1,105 +1,73 @@
 //! `riss drawing SCENE --out FILE.svg|.pdf|.dxf`: the scene's views with exact hidden lines
-//! on a true-scale sheet ([`riss_drawing::make_sheet`]), and optionally every piece as JSON.
+//! on a true-scale sheet, and optionally every piece as JSON, through the same
+//! [`riss_editor::files::DrawingRequest`] and [`riss_editor::files::write_drawing`] as the
+//! editor's File > Export drawing.
 
 use std::io::Write;
 
-use riss_drawing::{
-    DrawingOptions, DrawingView, SheetOptions, ViewSet, make_sheet, pieces_json, to_dxf, to_pdf,
-    to_svg,
+use riss_drawing::DrawingView;
+use riss_editor::files::{
+    DrawingRequest, DrawingViews, SceneSource, check_drawing_path, load_scene, write_drawing,
 };
-use riss_editor::files::{SceneSource, load_scene};
-use riss_scene::persist::atomic_write;
 
 use super::args::DrawingArgs;
 use super::warn_all;
 use crate::Error;
 
-/// The sheet's output format.
-enum Format {
-    Svg,
-    Pdf,
-    Dxf,
-}
-
 /// Runs `riss drawing`; one line to `out` saying what was written.
 pub fn drawing(args: &DrawingArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Error> {
-    let format = match args
-        .out
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .as_deref()
-    {
-        Some("svg") => Format::Svg,
-        Some("pdf") => Format::Pdf,
-        Some("dxf") => Format::Dxf,
-        _ => {
-            return Err(Error::DrawingOption(format!(
-                "--out {}: the extension must be .svg, .pdf or .dxf",
-                args.out.display()
-            )));
-        }
-    };
+    // The targets are checked before the scene is loaded (a typo costs no load).
     for path in std::iter::once(&args.out).chain(args.json.as_ref()) {
-        if let Some(folder) = path.parent().filter(|f| !f.as_os_str().is_empty())
-            && !folder.is_dir()
-        {
-            return Err(Error::DrawingOption(format!(
-                "{}: the folder {} does not exist; nothing written",
-                path.display(),
-                folder.display()
-            )));
-        }
+        check_drawing_path(path)
+            .or_else(|e| match e {
+                // The JSON file has its own extension.
+                riss_editor::files::DrawingError::Format { .. } if path != &args.out => Ok(()),
+                e => Err(e),
+            })
+            .map_err(|e| Error::DrawingOption(e.to_string()))?;
     }
     let loaded = load_scene(&SceneSource::from_arg(&args.scene))?;
     warn_all(&loaded, err)?;
-    let views = match &args.views {
-        None => ViewSet::ThreeViews,
-        Some(list) if is_three_views(&list.0) => ViewSet::ThreeViews,
-        Some(list) => ViewSet::Views(
-            list.0
-                .iter()
-                .map(|&v| match v {
-                    DrawingView::Cavalier(_) => DrawingView::Cavalier(args.oblique_angle),
-                    DrawingView::Cabinet(_) => DrawingView::Cabinet(args.oblique_angle),
-                    other => other,
-                })
-                .collect(),
-        ),
-    };
     // The title block names the scene by its file name, not the path it was opened by.
     let title = match &loaded.source {
-        SceneSource::File(path) => path
-            .file_name()
-            .map_or_else(|| loaded.source.label(), |n| n.to_string_lossy().into_owned()),
+        SceneSource::File(path) => path.file_name().map_or_else(
+            || loaded.source.label(),
+            |n| n.to_string_lossy().into_owned(),
+        ),
         SceneSource::Default => loaded.source.label(),
     };
-    let options = SheetOptions {
-        views,
+    let mut request = DrawingRequest {
         method: args.projection.unwrap_or_default(),
         scale: args.scale,
+        hidden: !args.no_hidden,
+        crease_degrees: args.crease,
+        section: args.section,
+        oblique_angle: args.oblique_angle,
         title: title.clone(),
-        drawing: DrawingOptions {
-            crease_degrees: args.crease,
-            hidden: !args.no_hidden,
-            section: args.section,
-        },
+        ..DrawingRequest::default()
     };
-    let sheet = make_sheet(&loaded.scene, &options);
-    let bytes = match format {
-        Format::Svg => to_svg(&sheet).into_bytes(),
-        Format::Pdf => to_pdf(&sheet),
-        Format::Dxf => to_dxf(&sheet)
-            .map_err(|e| Error::DrawingOption(format!("{}: {e}", args.out.display())))?,
-    };
-    let json = match &args.json {
-        Some(_) => Some(serde_json::to_vec_pretty(&pieces_json(&sheet))?),
-        None => None,
-    };
-    atomic_write(&args.out, |w| w.write_all(&bytes))?;
-    if let (Some(path), Some(json)) = (&args.json, json) {
-        atomic_write(path, |w| w.write_all(&json))?;
+    let mut options = request.sheet_options();
+    match &args.views {
+        None => {}
+        Some(list) if is_three_views(&list.0) => {}
+        Some(list) => {
+            request.views = DrawingViews::One(list.0[0]);
+            options = request.sheet_options();
+            options.views = riss_drawing::ViewSet::Views(
+                list.0
+                    .iter()
+                    .map(|&v| match v {
+                        DrawingView::Cavalier(_) => DrawingView::Cavalier(args.oblique_angle),
+                        DrawingView::Cabinet(_) => DrawingView::Cabinet(args.oblique_angle),
+                        other => other,
+                    })
+                    .collect(),
+            );
+        }
     }
+    let sheet = riss_drawing::make_sheet(&loaded.scene, &options);
+    write_drawing(&sheet, &args.out, args.json.as_deref())
+        .map_err(|e| Error::DrawingOption(e.to_string()))?;
     let (visible, hidden) =
         sheet
             .views

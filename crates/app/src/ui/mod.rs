@@ -3,6 +3,7 @@
 //! [`riss_editor::EditorState`], which is tested without a window.
 
 pub mod app;
+pub mod drawing_dialog;
 pub mod gpu;
 pub mod panels;
 pub mod viewports;

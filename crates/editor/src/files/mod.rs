@@ -6,12 +6,17 @@
 //! Nothing here blocks the UI thread on the disk except the explicit save and export
 //! calls (which the user waits for anyway), and nothing panics on bad input.
 
+pub mod drawing;
 pub mod load;
 pub mod recent;
 pub mod save;
 pub mod settings;
 pub mod source;
 
+pub use drawing::{
+    DRAWING_FORMATS, DrawingError, DrawingRequest, DrawingViews, check_drawing_path, drawing_bytes,
+    suggested_drawing_path, write_drawing,
+};
 pub use load::{
     LoadFailure, LoadJob, LoadPoll, LoadProgress, LoadStage, LoadedDocument, MeshPrepare,
     NoPrepare, READ_CHUNK,

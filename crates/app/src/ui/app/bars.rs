@@ -51,6 +51,16 @@ impl RissApp {
                     ui.close();
                     self.export_dialog(ObjSpace::Local);
                 }
+                if ui.button("Export drawing (SVG/PDF/DXF)…").clicked() {
+                    ui.close();
+                    let title = self
+                        .session
+                        .suggested_save_path()
+                        .file_stem()
+                        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+                    self.drawing_dialog =
+                        Some(crate::ui::drawing_dialog::DrawingDialog::new(title));
+                }
                 ui.separator();
                 if ui.button("Quit  Ctrl+Q").clicked() {
                     ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);

@@ -97,6 +97,13 @@ impl RissApp {
                     });
                 });
         }
+        if let Some(dialog) = &mut self.drawing_dialog {
+            let suggested =
+                riss_editor::files::suggested_drawing_path(&self.session.suggested_save_path());
+            if !dialog.show(ctx, &mut self.state, &suggested) {
+                self.drawing_dialog = None;
+            }
+        }
         if self.show_controls {
             let mut open = true;
             egui::Window::new("Controls")

@@ -40,6 +40,8 @@ pub struct RissApp {
     render_state: Option<egui_wgpu::RenderState>,
     gpu_error: Option<String>,
     show_controls: bool,
+    /// File > Export drawing, while open.
+    drawing_dialog: Option<crate::ui::drawing_dialog::DrawingDialog>,
     title: String,
 }
 
@@ -90,6 +92,7 @@ impl RissApp {
             render_state: None,
             gpu_error: None,
             show_controls: false,
+            drawing_dialog: None,
             title: String::new(),
         };
         app.apply_settings();
