@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use riss_scene::{NodeId, Scene};
 
 use crate::hidden::Occluders;
-use crate::lines::{LineOptions, SectionPlane, extract_lines};
+use crate::lines::{EdgeCache, LineOptions, SectionPlane, extract_lines_cached};
 use crate::view::DrawingView;
 
 /// What a drawing shows and how.
@@ -93,18 +93,29 @@ fn section_plane(scene: &Scene, projector: DVec3, fraction: f64) -> Option<Secti
 /// Draws one view of `scene`: every line split into visible and hidden pieces, exactly.
 /// The same input gives the same output on every run and with any number of threads.
 pub fn draw_view(scene: &Scene, view: DrawingView, options: &DrawingOptions) -> ViewLines {
+    draw_view_cached(scene, view, options, &mut EdgeCache::new())
+}
+
+/// [`draw_view`] with the meshes' edges kept in `cache` for the next view.
+pub fn draw_view_cached(
+    scene: &Scene,
+    view: DrawingView,
+    options: &DrawingOptions,
+    cache: &mut EdgeCache,
+) -> ViewLines {
     let projection = view.projection();
     let projector = projection.projector();
     let section = options
         .section
         .and_then(|f| section_plane(scene, projector, f));
-    let lines = extract_lines(
+    let lines = extract_lines_cached(
         scene,
         projector,
         &LineOptions {
             crease_degrees: options.crease_degrees,
             section,
         },
+        cache,
     );
     let to_view = |p: DVec3| projection.project(p);
     let occluders = Occluders::new(scene, &to_view, section.as_ref());

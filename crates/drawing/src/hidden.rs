@@ -12,7 +12,12 @@ use crate::lines::SectionPlane;
 /// The triangles that can hide lines, in view space, with a BVH over their boxes.
 pub(crate) struct Occluders {
     triangles: Vec<[DVec3; 3]>,
+    /// The BVH's items: boxes of triangles or of their parts; `owner` names the triangle.
     tree: BoxTree,
+    owner: Vec<u32>,
+    /// The longest stretch of a line one occluder query covers (1/256 of the content's
+    /// size on the sheet).
+    chunk_length: f64,
     /// Depth and distance tolerance: 1e-7 of the view's extent. Model positions are f32
     /// (about 6e-8 relative): parts designed to touch meet only to that precision, and
     /// must not hide each other's edges.
@@ -37,19 +42,38 @@ impl Occluders {
                 continue;
             };
             let world = node.world_from_local();
-            let kept: Vec<[DVec3; 3]> = (0..mesh.triangle_count())
-                .into_par_iter()
+            // Each vertex moved to world (and view) space once, not once per triangle.
+            let world_positions: Vec<DVec3> = mesh
+                .positions()
+                .par_iter()
                 .with_min_len(4096)
-                .flat_map_iter(|t| {
-                    let tri = mesh.triangle_vertices(t).map(|p| world.transform_point3(p));
-                    let pieces = match section {
-                        Some(plane) => plane.clip_triangle(tri),
-                        None => vec![tri],
-                    };
-                    pieces.into_iter().map(|p| p.map(to_view))
-                })
+                .map(|p| world.transform_point3(p.as_dvec3()))
                 .collect();
-            triangles.extend(kept);
+            let view_positions: Vec<DVec3> = world_positions
+                .par_iter()
+                .with_min_len(4096)
+                .map(|&p| to_view(p))
+                .collect();
+            let corners = |tri: &[u32; 3], of: &[DVec3]| tri.map(|v| of[v as usize]);
+            match section {
+                None => triangles.par_extend(
+                    mesh.triangles()
+                        .par_iter()
+                        .with_min_len(4096)
+                        .map(|tri| corners(tri, &view_positions)),
+                ),
+                Some(plane) => triangles.par_extend(
+                    mesh.triangles()
+                        .par_iter()
+                        .with_min_len(4096)
+                        .flat_map_iter(|tri| {
+                            plane
+                                .clip_triangle(corners(tri, &world_positions))
+                                .into_iter()
+                                .map(|t| t.map(to_view))
+                        }),
+                ),
+            }
         }
         let extent = view_extent(&triangles);
         let epsilon = 1e-7 * extent;
@@ -61,26 +85,41 @@ impl Occluders {
             let longest = (b - a).length().max((c - b).length()).max((a - c).length());
             twice_area.is_finite() && twice_area > epsilon * longest
         });
-        let boxes: Vec<[DVec3; 2]> = triangles
-            .iter()
-            .map(|t| [t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2])])
+        let whole = |t: &[DVec3; 3]| [t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2])];
+        let mut lo = DVec2::INFINITY;
+        let mut hi = DVec2::NEG_INFINITY;
+        for t in &triangles {
+            let [a, b] = whole(t);
+            lo = lo.min(a.truncate());
+            hi = hi.max(b.truncate());
+        }
+        let size = if triangles.is_empty() {
+            1.0
+        } else {
+            (hi - lo).max_element()
+        };
+        // Long triangles (slivers) get several boxes, each of the part of the triangle in
+        // one slab across its longer side, so that a query near a sliver does not find it
+        // everywhere along its whole box (spatial splits of the references).
+        let split = (size / 48.0).max(epsilon * 1e3);
+        let references: Vec<([DVec3; 2], u32)> = triangles
+            .par_iter()
+            .enumerate()
+            .with_min_len(4096)
+            .flat_map_iter(|(i, t)| split_boxes(t, whole(t), split).map(move |b| (b, i as u32)))
             .collect();
+        let boxes: Vec<[DVec3; 2]> = references.iter().map(|(b, _)| *b).collect();
         Self {
             tree: BoxTree::new(&boxes),
+            owner: references.into_iter().map(|(_, i)| i).collect(),
             triangles,
             epsilon,
+            chunk_length: (size / 256.0).max(epsilon * 1e3),
         }
     }
 
-    /// How many triangles lie in front of view-space point `p` (cover it on the sheet, its
-    /// outline included, and are nearer by more than the tolerance), among `candidates`.
-    fn count_in_front(&self, p: DVec3, candidates: &[usize]) -> u32 {
-        candidates
-            .iter()
-            .filter(|&&i| self.hides(&self.triangles[i], p))
-            .count() as u32
-    }
-
+    /// Whether triangle `t` lies in front of view-space point `p`: covers it on the sheet
+    /// (its outline included) and is nearer by more than the tolerance.
     fn hides(&self, t: &[DVec3; 3], p: DVec3) -> bool {
         let q = p.truncate();
         let [a, b, c] = t.map(|v| v.truncate());
@@ -128,20 +167,53 @@ impl Occluders {
     /// The pieces of view-space segment `a`-`b`: (t0, t1, triangles in front), covering
     /// [0, 1] in order, neighbours with the same count merged.
     pub(crate) fn classify(&self, a: DVec3, b: DVec3) -> Vec<(f64, f64, u32)> {
+        // A long line is classified in chunks, so that each occluder query's box stays
+        // near the line (a long diagonal line's own box holds far more than it).
+        let chunks = ((b - a).truncate().length() / self.chunk_length)
+            .ceil()
+            .clamp(1.0, 4096.0) as usize;
+        let mut pieces: Vec<(f64, f64, u32)> = Vec::new();
+        for k in 0..chunks {
+            let (s0, s1) = (k as f64 / chunks as f64, (k + 1) as f64 / chunks as f64);
+            let (p0, p1) = (
+                a + (b - a) * s0,
+                if k + 1 == chunks { b } else { a + (b - a) * s1 },
+            );
+            for (t0, t1, count) in self.classify_chunk(p0, p1) {
+                let (u0, u1) = (s0 + (s1 - s0) * t0, s0 + (s1 - s0) * t1);
+                match pieces.last_mut() {
+                    Some(last) if last.2 == count => last.1 = u1,
+                    _ => pieces.push((u0, u1, count)),
+                }
+            }
+        }
+        if let Some(last) = pieces.last_mut() {
+            last.1 = 1.0;
+        }
+        pieces
+    }
+
+    fn classify_chunk(&self, a: DVec3, b: DVec3) -> Vec<(f64, f64, u32)> {
         let min = a.min(b);
         let max = a.max(b);
         let mut candidates = Vec::new();
         self.tree.query(
             DVec3::new(min.x, min.y, f64::NEG_INFINITY),
             DVec3::new(max.x, max.y, max.z),
-            |i| candidates.push(i),
+            |i| candidates.push(self.owner[i] as usize),
         );
+        // A split triangle is found once per part it has there.
+        candidates.sort_unstable();
+        candidates.dedup();
+        // Boxes overlap loosely for slivers (a long thin triangle's box is mostly empty):
+        // keep the triangles whose shape comes within the tolerance of the segment.
+        let (a2, d2) = (a.truncate(), (b - a).truncate());
+        candidates.retain(|&i| triangle_near_segment(&self.triangles[i], a2, d2, self.epsilon));
         if candidates.is_empty() {
             return vec![(0.0, 1.0, 0)];
         }
         candidates.sort_unstable();
         let mut cuts = vec![0.0, 1.0];
-        let (a2, d2) = (a.truncate(), (b - a).truncate());
         for &i in &candidates {
             let t = &self.triangles[i];
             for k in 0..3 {
@@ -161,14 +233,38 @@ impl Occluders {
         }
         cuts.sort_by(f64::total_cmp);
         cuts.dedup();
+        // Where along the segment each candidate's box (widened by the tolerance) lies,
+        // so that each piece is tested only against the triangles over it: a sweep keeps
+        // the active ones.
+        let mut spans: Vec<(f64, f64, usize)> = candidates
+            .iter()
+            .filter_map(|&i| {
+                let t = &self.triangles[i];
+                let lo = t[0].min(t[1]).min(t[2]).truncate() - self.epsilon;
+                let hi = t[0].max(t[1]).max(t[2]).truncate() + self.epsilon;
+                segment_in_box(a2, d2, lo, hi).map(|(s0, s1)| (s0, s1, i))
+            })
+            .collect();
+        spans.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
+        let mut next = 0;
+        let mut active: Vec<(f64, usize)> = Vec::new();
         let mut pieces: Vec<(f64, f64, u32)> = Vec::new();
         for pair in cuts.windows(2) {
             let (t0, t1) = (pair[0], pair[1]);
             if t1 <= t0 {
                 continue;
             }
-            let mid = a + (b - a) * (0.5 * (t0 + t1));
-            let count = self.count_in_front(mid, &candidates);
+            let m = 0.5 * (t0 + t1);
+            while next < spans.len() && spans[next].0 <= m {
+                active.push((spans[next].1, spans[next].2));
+                next += 1;
+            }
+            active.retain(|&(end, _)| end >= m);
+            let mid = a + (b - a) * m;
+            let count = active
+                .iter()
+                .filter(|&&(_, i)| self.hides(&self.triangles[i], mid))
+                .count() as u32;
             match pieces.last_mut() {
                 Some(last) if last.2 == count => last.1 = t1,
                 _ => pieces.push((t0, t1, count)),
@@ -197,6 +293,118 @@ fn view_extent(triangles: &[[DVec3; 3]]) -> f64 {
         .max(lo.abs().max_element())
         .max(hi.abs().max_element())
         .max(f64::MIN_POSITIVE)
+}
+
+/// The boxes of a triangle for the occluder BVH: its own box, or, when it is longer than
+/// `split` on the sheet, the boxes of its parts in slabs `split` wide across its longer
+/// side (at most 64), each with the depth range of that part.
+fn split_boxes(t: &[DVec3; 3], whole: [DVec3; 2], split: f64) -> impl Iterator<Item = [DVec3; 2]> {
+    let extent = (whole[1] - whole[0]).truncate();
+    let axis = if extent.x >= extent.y { 0 } else { 1 };
+    let length = extent[axis];
+    let parts = if length > 2.0 * split {
+        ((length / split).ceil() as usize).min(64)
+    } else {
+        1
+    };
+    let t = *t;
+    (0..parts).filter_map(move |k| {
+        if parts == 1 {
+            return Some(whole);
+        }
+        let s0 = whole[0][axis] + length * k as f64 / parts as f64;
+        let s1 = if k + 1 == parts {
+            whole[1][axis]
+        } else {
+            whole[0][axis] + length * (k + 1) as f64 / parts as f64
+        };
+        slab_box(&t, axis, s0, s1)
+    })
+}
+
+/// The box of the part of triangle `t` with coordinate `axis` (0: x, 1: y) in [s0, s1].
+fn slab_box(t: &[DVec3; 3], axis: usize, s0: f64, s1: f64) -> Option<[DVec3; 2]> {
+    let mut lo = DVec3::INFINITY;
+    let mut hi = DVec3::NEG_INFINITY;
+    let mut add = |p: DVec3| {
+        lo = lo.min(p);
+        hi = hi.max(p);
+    };
+    for k in 0..3 {
+        let (u, v) = (t[k], t[(k + 1) % 3]);
+        if (s0..=s1).contains(&u[axis]) {
+            add(u);
+        }
+        // Where the edge crosses the slab's two sides.
+        for s in [s0, s1] {
+            let (a, b) = (u[axis], v[axis]);
+            if (a - s) * (b - s) < 0.0 {
+                add(u + (v - u) * ((s - a) / (b - a)));
+            }
+        }
+    }
+    (lo.x <= hi.x).then_some([lo, hi])
+}
+
+/// Whether a triangle's projection comes within `eps` of segment a + s d, s in [0, 1]: no
+/// separating axis among the segment's normal and direction and the triangle's edge
+/// normals.
+fn triangle_near_segment(t: &[DVec3; 3], a: DVec2, d: DVec2, eps: f64) -> bool {
+    let v = t.map(|p| p.truncate());
+    let b = a + d;
+    let mut axes = [
+        DVec2::new(-d.y, d.x),
+        d,
+        DVec2::ZERO,
+        DVec2::ZERO,
+        DVec2::ZERO,
+    ];
+    for k in 0..3 {
+        let e = v[(k + 1) % 3] - v[k];
+        axes[2 + k] = DVec2::new(-e.y, e.x);
+    }
+    for axis in axes {
+        let length = axis.length();
+        if length == 0.0 {
+            continue;
+        }
+        let n = axis / length;
+        let (t_lo, t_hi) = v
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                let x = n.dot(*p);
+                (lo.min(x), hi.max(x))
+            });
+        let (s_lo, s_hi) = {
+            let (x, y) = (n.dot(a), n.dot(b));
+            (x.min(y), x.max(y))
+        };
+        if t_hi < s_lo - eps || s_hi < t_lo - eps {
+            return false;
+        }
+    }
+    true
+}
+
+/// The parameters s in [0, 1] where a + s d lies in the box [lo, hi] (slab clipping).
+fn segment_in_box(a: DVec2, d: DVec2, lo: DVec2, hi: DVec2) -> Option<(f64, f64)> {
+    let (mut s0, mut s1) = (0.0f64, 1.0f64);
+    for k in 0..2 {
+        let (p, v, l, h) = (a[k], d[k], lo[k], hi[k]);
+        if v == 0.0 {
+            if p < l || p > h {
+                return None;
+            }
+        } else {
+            let (mut e0, mut e1) = ((l - p) / v, (h - p) / v);
+            if e0 > e1 {
+                std::mem::swap(&mut e0, &mut e1);
+            }
+            s0 = s0.max(e0);
+            s1 = s1.min(e1);
+        }
+    }
+    (s0 <= s1).then_some((s0, s1))
 }
 
 /// Where segment p + s d (s in (0, 1)) crosses segment u + r e (r in [0, 1]), as s.

@@ -25,7 +25,7 @@ mod svg;
 mod view;
 
 pub use decor::{Circle, Decor, Text};
-pub use draw::{DrawingOptions, Polyline, ViewLines, draw_view};
+pub use draw::{DrawingOptions, Polyline, ViewLines, draw_view, draw_view_cached};
 pub use dxf_out::to_dxf;
 pub use json::{PieceJson, pieces_json};
 pub use pdf::to_pdf;

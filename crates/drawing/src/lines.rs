@@ -186,11 +186,41 @@ impl MeshEdges {
     }
 }
 
+/// The welded edges of meshes, kept across the views of one sheet (they do not depend on
+/// the view).
+#[derive(Default)]
+pub struct EdgeCache(HashMap<MeshId, MeshEdges>);
+
+impl EdgeCache {
+    /// An empty cache.
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+impl std::fmt::Debug for EdgeCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("EdgeCache")
+            .field("meshes", &self.0.len())
+            .finish()
+    }
+}
+
 /// The lines of every shown node of `scene` for a view whose projectors run along
 /// `projector` (world, unit, away from the viewer), in a fixed order (nodes in id order,
 /// edges in welded-vertex order).
 pub fn extract_lines(scene: &Scene, projector: DVec3, options: &LineOptions) -> Vec<Line> {
-    let mut edges_of: HashMap<MeshId, MeshEdges> = HashMap::new();
+    extract_lines_cached(scene, projector, options, &mut EdgeCache::new())
+}
+
+/// [`extract_lines`] with the meshes' edges taken from (and added to) `cache`.
+pub fn extract_lines_cached(
+    scene: &Scene,
+    projector: DVec3,
+    options: &LineOptions,
+    cache: &mut EdgeCache,
+) -> Vec<Line> {
+    let edges_of = &mut cache.0;
     let mut out = Vec::new();
     let cos_crease = options.crease_degrees.clamp(0.0, 180.0).to_radians().cos();
     for (id, node) in scene.nodes() {

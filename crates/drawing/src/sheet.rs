@@ -7,7 +7,8 @@ use std::str::FromStr;
 use glam::DVec2;
 use riss_scene::Scene;
 
-use crate::draw::{DrawingOptions, Polyline, ViewLines, draw_view};
+use crate::draw::{DrawingOptions, Polyline, ViewLines, draw_view_cached};
+use crate::lines::EdgeCache;
 use crate::view::DrawingView;
 
 /// How the three Risse are arranged (ISO 5456-2).
@@ -292,9 +293,10 @@ fn layout(
 /// Draws the views of `options` and lays them out on a sheet.
 pub fn make_sheet(scene: &Scene, options: &SheetOptions) -> Sheet {
     let kinds = views_of(&options.views, options.method);
+    let mut edges = EdgeCache::new();
     let lines: Vec<ViewLines> = kinds
         .iter()
-        .map(|&view| draw_view(scene, view, &options.drawing))
+        .map(|&view| draw_view_cached(scene, view, &options.drawing, &mut edges))
         .collect();
     let gap_for = |content: DVec2| (0.08 * content.max_element()).clamp(10.0, 40.0);
     let free = |w: f64, h: f64| {

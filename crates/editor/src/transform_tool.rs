@@ -810,6 +810,7 @@ mod tests {
                 center: DVec3::ZERO,
                 up: kind.up(),
                 projection: Projection::Orthographic {
+                    shear: DVec2::ZERO,
                     height: 6.0,
                     near: 0.1,
                     far: 100.0,

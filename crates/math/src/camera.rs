@@ -103,7 +103,11 @@ pub enum Projection {
         far: f64,
     },
     /// Parallel projection showing `height` world units vertically, centred on the view
-    /// axis; the width follows from the aspect.
+    /// axis; the width follows from the aspect. With a `shear`, an oblique projection
+    /// (cavalier, cabinet): a point at depth d (along the view direction) is drawn
+    /// `shear * d` away from where the orthographic projection draws it, so projectors run
+    /// along (-shear.x, -shear.y, 1) in view coordinates (x right, y up, depth), not along
+    /// the view axis.
     Orthographic {
         /// Visible height in world units (> 0).
         height: f64,
@@ -112,6 +116,8 @@ pub enum Projection {
         near: f64,
         /// Far plane distance along the view direction.
         far: f64,
+        /// Screen offset per unit of depth: zero for orthographic views.
+        shear: DVec2,
     },
 }
 
@@ -152,20 +158,36 @@ impl Camera {
                     DepthRange::ZeroToOne => frustum_zo(-right, right, -top, top, near, far),
                 }
             }
-            Projection::Orthographic { height, near, far } => {
+            Projection::Orthographic {
+                height,
+                near,
+                far,
+                shear,
+            } => {
                 if !(height > 0.0) {
                     return Err(MathError::InvalidProjection(
                         "orthographic height must be > 0",
                     ));
                 }
+                if !shear.is_finite() {
+                    return Err(MathError::InvalidProjection("oblique shear must be finite"));
+                }
                 let top = height * 0.5;
                 let right = top * aspect;
-                match depth {
+                let parallel = match depth {
                     DepthRange::NegativeOneToOne => {
                         orthographic_gl(-right, right, -top, top, near, far)
                     }
                     DepthRange::ZeroToOne => orthographic_zo(-right, right, -top, top, near, far),
-                }
+                }?;
+                // View space looks along -z: depth = -z, so x' = x - shear.x * z.
+                let oblique = DMat4::from_cols(
+                    DVec4::X,
+                    DVec4::Y,
+                    DVec4::new(-shear.x, -shear.y, 1.0, 0.0),
+                    DVec4::W,
+                );
+                Ok(parallel * oblique)
             }
         }
     }
@@ -206,6 +228,8 @@ impl Camera {
     /// - Perspective: from the eye through the pixel's point on the near plane.
     /// - Orthographic: origin at the pixel's point on the near plane, direction the view
     ///   direction. (A ray from the eye would be wrong: every pixel's ray is parallel.)
+    /// - Oblique (an orthographic projection with a shear): along the projector, which
+    ///   is not the view direction.
     ///
     /// Every point of the ray projects back onto `pixel`.
     pub fn pick_ray(&self, viewport: &Viewport, pixel: DVec2) -> Result<Ray, MathError> {
@@ -222,7 +246,14 @@ impl Camera {
         }
         match self.projection {
             Projection::Perspective { .. } => Ray::new(self.eye, near_point - self.eye),
-            Projection::Orthographic { .. } => Ray::new(near_point, self.forward()?),
+            Projection::Orthographic { shear, .. } if shear == DVec2::ZERO => {
+                Ray::new(near_point, self.forward()?)
+            }
+            // Oblique: along the projector, from the pixel's near point to its far point.
+            Projection::Orthographic { .. } => {
+                let far_point = world_from_clip.project_point3(ndc.extend(1.0));
+                Ray::new(near_point, far_point - near_point)
+            }
         }
     }
 }

@@ -267,6 +267,7 @@ fn cameras() -> Vec<Camera> {
             center: DVec3::ZERO,
             up: -DVec3::Z,
             projection: Projection::Orthographic {
+                shear: glam::DVec2::ZERO,
                 height: 6.0,
                 near: -2.0,
                 far: 15.0,

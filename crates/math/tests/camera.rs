@@ -145,6 +145,7 @@ fn camera_composes_view_and_projection() {
     // The orthographic camera shows `height` world units across the viewport's height.
     let ortho = Camera {
         projection: Projection::Orthographic {
+            shear: glam::DVec2::ZERO,
             height: 4.0,
             near: -10.0,
             far: 10.0,

@@ -209,6 +209,7 @@ fn camera_strategy() -> impl Strategy<Value = (Camera, Viewport, DVec2)> {
                 }
                 let projection = if ortho {
                     Projection::Orthographic {
+                        shear: DVec2::ZERO,
                         height,
                         near: -50.0,
                         far: 500.0,

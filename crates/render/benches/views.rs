@@ -60,6 +60,7 @@ fn camera(direction: DVec3, up: DVec3, perspective: bool, aspect: f64) -> Camera
             }
         } else {
             Projection::Orthographic {
+                shear: glam::DVec2::ZERO,
                 height: 2.2 * radius / aspect.min(1.0),
                 near: distance - 1.1 * radius,
                 far: distance + 1.1 * radius,

@@ -42,7 +42,7 @@
 //!     eye: DVec3::new(0.0, 0.0, 5.0),
 //!     center: DVec3::ZERO,
 //!     up: DVec3::Y,
-//!     projection: Projection::Orthographic { height: 4.0, near: 0.1, far: 10.0 },
+//!     projection: Projection::Orthographic { height: 4.0, near: 0.1, far: 10.0, shear: glam::DVec2::ZERO },
 //! };
 //! let positions = [Vec3::ZERO, Vec3::X, Vec3::Y];
 //! let mut renderer = Renderer::new_headless_cpu()?;

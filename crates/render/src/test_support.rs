@@ -14,6 +14,7 @@ pub fn front(center: DVec3, height: f64) -> Camera {
         center,
         up: DVec3::Y,
         projection: Projection::Orthographic {
+            shear: glam::DVec2::ZERO,
             height,
             near: 0.1,
             far: 100.0,
@@ -29,6 +30,7 @@ pub fn top(height: f64) -> Camera {
         center: DVec3::ZERO,
         up: DVec3::NEG_Z,
         projection: Projection::Orthographic {
+            shear: glam::DVec2::ZERO,
             height,
             near: 0.1,
             far: 100.0,

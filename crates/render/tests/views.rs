@@ -603,6 +603,7 @@ fn orthographic_camera_with_a_negative_near_plane_still_draws() {
     let mut view = View::new(camera(2, bounds, 64, 64), PixelRect::full(64, 64));
     view.camera.eye = DVec3::new(0.0, 0.1, 0.0);
     view.camera.projection = Projection::Orthographic {
+        shear: glam::DVec2::ZERO,
         height: 2.0,
         near: -2.0,
         far: 2.0,

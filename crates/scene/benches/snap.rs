@@ -85,6 +85,7 @@ fn views(scene: &Scene) -> Vec<(&'static str, Camera)> {
                 center: centre,
                 up: DVec3::Y,
                 projection: Projection::Orthographic {
+                    shear: DVec2::ZERO,
                     height: size * 1.1,
                     near: 0.0,
                     far: size * 4.0,

@@ -330,14 +330,15 @@ impl BoxTree {
             })
             .collect();
         let bvh = (boxes.len() > 8 && bvh_build_is_safe(&boxes)).then(|| {
-            let mut bvh = PlocBuilder::with_capacity(boxes.len()).build(
+            let bvh = PlocBuilder::with_capacity(boxes.len()).build(
                 PlocSearchDistance::Minimum,
                 &boxes,
                 (0..boxes.len() as u32).collect(),
                 SortPrecision::U64,
                 1,
             );
-            ReinsertionOptimizer::default().run(&mut bvh, 0.05, None);
+            // No reinsertion pass: region queries gain little from it, and a drawing
+            // builds a tree per view.
             bvh
         });
         Self { boxes, bvh }

@@ -57,6 +57,7 @@ fn top_camera() -> (Camera, Viewport) {
         center: DVec3::new(5.0, 0.0, 5.0),
         up: -DVec3::Z,
         projection: Projection::Orthographic {
+            shear: DVec2::ZERO,
             height: 10.0,
             near: 0.0,
             far: 20.0,

@@ -15,6 +15,7 @@ fn top_view(offset: DVec3) -> (Camera, Viewport) {
         center: offset + DVec3::new(5.0, 0.0, 5.0),
         up: -DVec3::Z,
         projection: Projection::Orthographic {
+            shear: DVec2::ZERO,
             height: 10.0,
             near: 0.0,
             far: 100.0,
@@ -506,6 +507,7 @@ fn bvh_search_agrees_with_brute_force_on_rotated_instances() {
             center: DVec3::new(3.0, 2.0, 2.0),
             up,
             projection: Projection::Orthographic {
+                shear: DVec2::ZERO,
                 height: 16.0,
                 near: 0.0,
                 far: 200.0,

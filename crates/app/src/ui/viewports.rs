@@ -64,6 +64,11 @@ pub fn view_title(kind: ViewKind) -> &'static str {
         ViewKind::Side => "Kreuzriss (Side)",
         ViewKind::OppositeSide => "Left",
         ViewKind::Perspective => "Perspective",
+        ViewKind::Isometric => "Isometric",
+        ViewKind::Dimetric => "Dimetric",
+        ViewKind::Trimetric => "Trimetric",
+        ViewKind::Cavalier => "Cavalier (oblique)",
+        ViewKind::Cabinet => "Cabinet (oblique)",
     }
 }
 

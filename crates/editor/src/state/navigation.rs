@@ -323,6 +323,7 @@ fn user_ortho(camera: &Camera, distance: f64, bounds: &DAabb) -> Camera {
         center: camera.center,
         up: camera.up,
         projection: Projection::Orthographic {
+            shear: DVec2::ZERO,
             height,
             near: 0.9 * radius,
             far: 3.1 * radius,

@@ -110,11 +110,22 @@ pub enum ViewKind {
     /// Perspective, 45 degrees vertical field of view, from a 3/4 direction above
     /// (+X, +Y, +Z) towards the centre.
     Perspective,
+    /// Isometric (orthographic, the three axes equally foreshortened), as the drawings'.
+    Isometric,
+    /// Dimetric (ISO 5456-3), as the drawings'.
+    Dimetric,
+    /// Trimetric (azimuth 30, elevation 20 degrees), as the drawings'.
+    Trimetric,
+    /// Cavalier oblique onto the front plane: the depth at full length, 45 degrees; pick
+    /// rays run along its projector.
+    Cavalier,
+    /// Cabinet oblique onto the front plane: the depth at half length, 45 degrees.
+    Cabinet,
 }
 
 impl ViewKind {
-    /// Every view, axis views first.
-    pub const ALL: [ViewKind; 7] = [
+    /// Every view, axis views first, then perspective, then the drawings' pictorial views.
+    pub const ALL: [ViewKind; 12] = [
         ViewKind::Top,
         ViewKind::Bottom,
         ViewKind::Front,
@@ -122,7 +133,37 @@ impl ViewKind {
         ViewKind::Side,
         ViewKind::OppositeSide,
         ViewKind::Perspective,
+        ViewKind::Isometric,
+        ViewKind::Dimetric,
+        ViewKind::Trimetric,
+        ViewKind::Cavalier,
+        ViewKind::Cabinet,
     ];
+
+    /// The drawing view this view shows, for the pictorial presets (their projection is
+    /// the drawing's, so what a pane shows is what File > Export drawing draws).
+    pub fn drawing_view(self) -> Option<riss_drawing::DrawingView> {
+        use riss_drawing::DrawingView as D;
+        Some(match self {
+            ViewKind::Isometric => D::Isometric,
+            ViewKind::Dimetric => D::Dimetric,
+            ViewKind::Trimetric => D::Trimetric,
+            ViewKind::Cavalier => D::Cavalier(45.0),
+            ViewKind::Cabinet => D::Cabinet(45.0),
+            _ => return None,
+        })
+    }
+
+    /// The screen offset per unit of depth of an oblique view (zero for the others): what
+    /// [`riss_math::Projection::Orthographic`]'s `shear` gets.
+    pub fn shear(self) -> DVec2 {
+        let (k, a): (f64, f64) = match self {
+            ViewKind::Cavalier => (1.0, 45f64.to_radians()),
+            ViewKind::Cabinet => (0.5, 45f64.to_radians()),
+            _ => return DVec2::ZERO,
+        };
+        DVec2::new(k * a.cos(), k * a.sin())
+    }
 
     /// The canonical command-line name: `top`, `bottom`, `front`, `back`, `side`,
     /// `left`, `persp`.
@@ -135,6 +176,11 @@ impl ViewKind {
             ViewKind::Side => "side",
             ViewKind::OppositeSide => "left",
             ViewKind::Perspective => "persp",
+            ViewKind::Isometric => "iso",
+            ViewKind::Dimetric => "dimetric",
+            ViewKind::Trimetric => "trimetric",
+            ViewKind::Cavalier => "cavalier",
+            ViewKind::Cabinet => "cabinet",
         }
     }
 
@@ -153,7 +199,7 @@ impl ViewKind {
             ViewKind::Back => ViewKind::Front,
             ViewKind::Side => ViewKind::OppositeSide,
             ViewKind::OppositeSide => ViewKind::Side,
-            ViewKind::Perspective => ViewKind::Perspective,
+            other => other,
         }
     }
 
@@ -167,6 +213,11 @@ impl ViewKind {
             ViewKind::Side => DVec3::NEG_X,
             ViewKind::OppositeSide => DVec3::X,
             ViewKind::Perspective => -DVec3::new(1.0, 0.8, 1.3).normalize(),
+            // Oblique views look at the front plane; their projector is sheared.
+            ViewKind::Cavalier | ViewKind::Cabinet => DVec3::NEG_Z,
+            ViewKind::Isometric | ViewKind::Dimetric | ViewKind::Trimetric => self
+                .drawing_view()
+                .map_or(DVec3::NEG_Z, |v| v.projection().projector()),
         }
     }
 
@@ -201,8 +252,9 @@ impl fmt::Display for ViewKind {
 /// A view name that [`ViewKind::from_str`] does not know.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error(
-    "unknown view {0:?} (expected top, bottom, front, back, side, left or persp; \
-     also right = side, perspective = persp, grundriss/aufriss/kreuzriss)"
+    "unknown view {0:?} (expected top, bottom, front, back, side, left, persp, iso, dimetric, \
+     trimetric, cavalier or cabinet; also right = side, perspective = persp, \
+     grundriss/aufriss/kreuzriss)"
 )]
 pub struct UnknownView(pub String);
 
@@ -221,6 +273,11 @@ impl FromStr for ViewKind {
             "side" | "right" | "kreuzriss" => ViewKind::Side,
             "left" | "opposite-side" | "opposite_side" | "oppositeside" => ViewKind::OppositeSide,
             "persp" | "perspective" => ViewKind::Perspective,
+            "iso" | "isometric" => ViewKind::Isometric,
+            "dimetric" => ViewKind::Dimetric,
+            "trimetric" => ViewKind::Trimetric,
+            "cavalier" => ViewKind::Cavalier,
+            "cabinet" => ViewKind::Cabinet,
             _ => return Err(UnknownView(s.to_owned())),
         };
         Ok(view)
@@ -306,10 +363,13 @@ pub fn frame_all(view: ViewKind, bounds: DAabb, width: u32, height: u32) -> Came
         let up_axis = view.screen_up();
         let (mut right_min, mut right_max) = (f64::INFINITY, f64::NEG_INFINITY);
         let (mut up_min, mut up_max) = (f64::INFINITY, f64::NEG_INFINITY);
+        let shear = view.shear();
         for corner in b.corners() {
             let offset = corner - center;
-            let r = offset.dot(right_axis);
-            let u = offset.dot(up_axis);
+            // An oblique view draws depth sheared across the screen.
+            let depth = offset.dot(direction);
+            let r = offset.dot(right_axis) + shear.x * depth;
+            let u = offset.dot(up_axis) + shear.y * depth;
             right_min = right_min.min(r);
             right_max = right_max.max(r);
             up_min = up_min.min(u);
@@ -329,6 +389,7 @@ pub fn frame_all(view: ViewKind, bounds: DAabb, width: u32, height: u32) -> Came
             center,
             up,
             projection: Projection::Orthographic {
+                shear,
                 height: visible_height,
                 near: distance - FRAME_MARGIN * radius,
                 far: distance + FRAME_MARGIN * radius,

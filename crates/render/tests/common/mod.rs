@@ -85,6 +85,7 @@ pub fn camera(view: usize, bounds: DAabb, width: u32, height: u32) -> Camera {
             center,
             up,
             projection: Projection::Orthographic {
+                shear: glam::DVec2::ZERO,
                 height: 2.2 * radius / aspect.min(1.0),
                 near: distance - 1.1 * radius,
                 far: distance + 1.1 * radius,

@@ -1,0 +1,91 @@
+//! The drawings' pictorial projections as pane presets: isometric, dimetric, trimetric,
+//! cavalier and cabinet panes show what the drawing shows, and picking, snapping and the
+//! inspector work in them, an oblique pane's pick ray running along its projector.
+
+use glam::{DVec2, DVec3};
+use riss_editor::EditorState;
+use riss_editor::files::{SceneSource, load_scene};
+use riss_editor::state::Modifiers;
+use riss_editor::views::ViewKind;
+
+fn editor() -> EditorState {
+    let scene = load_scene(&SceneSource::Default).unwrap().scene;
+    let mut s = EditorState::new(scene);
+    for pane in 0..4 {
+        s.set_pane_size(pane, DVec2::new(800.0, 600.0));
+    }
+    s.snapping.enabled = false;
+    s
+}
+
+#[test]
+fn pictorial_panes_pick_along_their_drawings_projectors() {
+    let mut s = editor();
+    // A point on the base plate's front face (z = 1), seen in every one of these views.
+    let target = DVec3::new(0.3, 0.1, 1.0);
+    for kind in [
+        ViewKind::Isometric,
+        ViewKind::Dimetric,
+        ViewKind::Trimetric,
+        ViewKind::Cavalier,
+        ViewKind::Cabinet,
+    ] {
+        s.set_view_kind(0, kind);
+        let pane = s.panes[0];
+        let drawing = kind.drawing_view().unwrap().projection();
+        let pixel = pane
+            .view
+            .camera
+            .project_to_pixel(target, &pane.viewport())
+            .unwrap()
+            .truncate();
+        let ray = s.ray(0, pixel).unwrap();
+        assert!(
+            (ray.direction() - drawing.projector()).length() < 1e-9,
+            "{kind}: the pick ray runs along the drawing's projector: {} vs {}",
+            ray.direction(),
+            drawing.projector()
+        );
+        // The pane draws what the drawing draws: two points the drawing puts at one
+        // sheet point (along a projector) fall on one pixel.
+        let behind = target + drawing.projector() * 0.7;
+        let other = pane
+            .view
+            .camera
+            .project_to_pixel(behind, &pane.viewport())
+            .unwrap()
+            .truncate();
+        assert!(
+            (other - pixel).length() < 1e-6,
+            "{kind}: {other} vs {pixel}"
+        );
+        // A click picks the plate at the point, and the inspector reports it.
+        s.click(0, pixel, Modifiers::NONE);
+        let report = s.pick.clone().expect("a pick");
+        assert_eq!(report.node_path, "assembly/base_plate", "{kind}");
+        assert!(
+            (report.point_in_world - target).length() < 1e-6,
+            "{kind}: {}",
+            report.point_in_world
+        );
+        // Object snaps find the plate's corner near its pixel.
+        let corner = DVec3::new(1.5, 0.2, 1.0);
+        let at = pane
+            .view
+            .camera
+            .project_to_pixel(corner, &pane.viewport())
+            .unwrap()
+            .truncate();
+        s.snapping.enabled = true;
+        let snap = s.snap_at(0, at + DVec2::new(2.0, -1.0)).expect("a snap");
+        s.snapping.enabled = false;
+        assert!(
+            (snap.world - corner).length() < 1e-6,
+            "{kind}: snapped {}",
+            snap.world
+        );
+    }
+    // Names as the command line spells them.
+    assert_eq!("cabinet".parse::<ViewKind>().unwrap(), ViewKind::Cabinet);
+    assert_eq!("iso".parse::<ViewKind>().unwrap(), ViewKind::Isometric);
+}
