@@ -105,9 +105,10 @@ pub enum Projection {
     /// Parallel projection showing `height` world units vertically, centred on the view
     /// axis; the width follows from the aspect. With a `shear`, an oblique projection
     /// (cavalier, cabinet): a point at depth d (along the view direction) is drawn
-    /// `shear * d` away from where the orthographic projection draws it, so projectors run
-    /// along (-shear.x, -shear.y, 1) in view coordinates (x right, y up, depth), not along
-    /// the view axis.
+    /// `shear * (d - d0)` away from where the orthographic projection draws it, d0 being
+    /// the centre's depth (so the centre stays in the middle), and projectors run along
+    /// (-shear.x, -shear.y, 1) in view coordinates (x right, y up, depth), not along the
+    /// view axis.
     Orthographic {
         /// Visible height in world units (> 0).
         height: f64,
@@ -180,12 +181,15 @@ impl Camera {
                     }
                     DepthRange::ZeroToOne => orthographic_zo(-right, right, -top, top, near, far),
                 }?;
-                // View space looks along -z: depth = -z, so x' = x - shear.x * z.
+                // View space looks along -z: depth = -z. The shear is about the centre's
+                // depth d0, so the centre stays in the middle of the view:
+                // x' = x + shear.x * (depth - d0) = x - shear.x * (z + d0).
+                let d0 = (self.center - self.eye).length();
                 let oblique = DMat4::from_cols(
                     DVec4::X,
                     DVec4::Y,
                     DVec4::new(-shear.x, -shear.y, 1.0, 0.0),
-                    DVec4::W,
+                    DVec4::new(-shear.x * d0, -shear.y * d0, 0.0, 1.0),
                 );
                 Ok(parallel * oblique)
             }

@@ -556,7 +556,8 @@ mod tests {
     fn opposite_views_look_the_other_way() {
         for view in ViewKind::ALL {
             assert_eq!(view.opposite().opposite(), view);
-            if view.is_orthographic() {
+            // The axis views flip; the pictorial and perspective views are their own.
+            if view.is_orthographic() && view.opposite() != view {
                 assert_eq!(view.opposite().direction(), -view.direction());
             }
         }
