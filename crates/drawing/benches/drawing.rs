@@ -176,7 +176,8 @@ fn main() {
         let factor = make_sheet(&scene, &SheetOptions::default()).scale.factor();
         summary.push(format!(
             "{name} ({triangles} triangles): riss {:.2} ms, brute force {:.0} ms: {:.0}x faster; \
-             visible length {:.3} mm, reference {:.3} mm",
+             visible length {:.3} mm, reference {:.3} mm (the reference keeps coincident \
+             pieces twice and leaves outlines uncovered; the oracle tests check agreement)",
             time.as_secs_f64() * 1e3,
             brute.as_secs_f64() * 1e3,
             brute.as_secs_f64() / time.as_secs_f64(),

@@ -15,8 +15,8 @@ pub(crate) struct Occluders {
     /// The BVH's items: boxes of triangles or of their parts; `owner` names the triangle.
     tree: BoxTree,
     owner: Vec<u32>,
-    /// The longest stretch of a line one occluder query covers (1/256 of the content's
-    /// size on the sheet).
+    /// The longest stretch of a line one occluder query covers: four typical occluder
+    /// boxes, at least 1/256 of the content's size on the sheet.
     chunk_length: f64,
     /// Depth and distance tolerance: 1e-7 of the view's extent. Model positions are f32
     /// (about 6e-8 relative): parts designed to touch meet only to that precision, and
@@ -101,7 +101,7 @@ impl Occluders {
         // Long triangles (slivers) get several boxes, each of the part of the triangle in
         // one slab across its longer side, so that a query near a sliver does not find it
         // everywhere along its whole box (spatial splits of the references).
-        let split = (size / 48.0).max(epsilon * 1e3);
+        let split = (size / 32.0).max(epsilon * 1e3);
         let references: Vec<([DVec3; 2], u32)> = triangles
             .par_iter()
             .enumerate()
@@ -109,12 +109,15 @@ impl Occluders {
             .flat_map_iter(|(i, t)| split_boxes(t, whole(t), split).map(move |b| (b, i as u32)))
             .collect();
         let boxes: Vec<[DVec3; 2]> = references.iter().map(|(b, _)| *b).collect();
+        // A query covers a stretch of a line a few typical boxes long: far shorter and its
+        // box holds many chunks' worth of queries, far longer and it holds too much.
+        let typical = median_diagonal(&boxes).unwrap_or(size);
         Self {
             tree: BoxTree::new(&boxes),
             owner: references.into_iter().map(|(_, i)| i).collect(),
             triangles,
             epsilon,
-            chunk_length: (size / 256.0).max(epsilon * 1e3),
+            chunk_length: (4.0 * typical).max(size / 256.0).max(epsilon * 1e3),
         }
     }
 
@@ -295,15 +298,31 @@ fn view_extent(triangles: &[[DVec3; 3]]) -> f64 {
         .max(f64::MIN_POSITIVE)
 }
 
+/// The median sheet diagonal of (up to 4096 evenly spaced of) `boxes`.
+fn median_diagonal(boxes: &[[DVec3; 2]]) -> Option<f64> {
+    if boxes.is_empty() {
+        return None;
+    }
+    let step = boxes.len().div_ceil(4096);
+    let mut diagonals: Vec<f64> = boxes
+        .iter()
+        .step_by(step)
+        .map(|b| (b[1] - b[0]).truncate().length())
+        .collect();
+    let middle = diagonals.len() / 2;
+    let (_, median, _) = diagonals.select_nth_unstable_by(middle, f64::total_cmp);
+    Some(*median)
+}
+
 /// The boxes of a triangle for the occluder BVH: its own box, or, when it is longer than
 /// `split` on the sheet, the boxes of its parts in slabs `split` wide across its longer
-/// side (at most 64), each with the depth range of that part.
+/// side (at most 16), each with the depth range of that part.
 fn split_boxes(t: &[DVec3; 3], whole: [DVec3; 2], split: f64) -> impl Iterator<Item = [DVec3; 2]> {
     let extent = (whole[1] - whole[0]).truncate();
     let axis = if extent.x >= extent.y { 0 } else { 1 };
     let length = extent[axis];
     let parts = if length > 2.0 * split {
-        ((length / split).ceil() as usize).min(64)
+        ((length / split).ceil() as usize).min(16)
     } else {
         1
     };
