@@ -108,12 +108,12 @@ impl Occluders {
             .with_min_len(4096)
             .flat_map_iter(|(i, t)| split_boxes(t, whole(t), split).map(move |b| (b, i as u32)))
             .collect();
-        let boxes: Vec<[DVec3; 2]> = references.iter().map(|(b, _)| *b).collect();
         // A query covers a stretch of a line a few typical boxes long: far shorter and its
         // box holds many chunks' worth of queries, far longer and it holds too much.
-        let typical = median_diagonal(&boxes).unwrap_or(size);
+        let typical = median_diagonal(&references).unwrap_or(size);
         Self {
-            tree: BoxTree::new(&boxes),
+            // The boxes go straight into the tree (no second copy: memory per triangle).
+            tree: BoxTree::new(references.iter().map(|(b, _)| *b)),
             owner: references.into_iter().map(|(_, i)| i).collect(),
             triangles,
             epsilon,
@@ -298,16 +298,16 @@ fn view_extent(triangles: &[[DVec3; 3]]) -> f64 {
         .max(f64::MIN_POSITIVE)
 }
 
-/// The median sheet diagonal of (up to 4096 evenly spaced of) `boxes`.
-fn median_diagonal(boxes: &[[DVec3; 2]]) -> Option<f64> {
-    if boxes.is_empty() {
+/// The median sheet diagonal of (up to 4096 evenly spaced of) the references' boxes.
+fn median_diagonal(references: &[([DVec3; 2], u32)]) -> Option<f64> {
+    if references.is_empty() {
         return None;
     }
-    let step = boxes.len().div_ceil(4096);
-    let mut diagonals: Vec<f64> = boxes
+    let step = references.len().div_ceil(4096);
+    let mut diagonals: Vec<f64> = references
         .iter()
         .step_by(step)
-        .map(|b| (b[1] - b[0]).truncate().length())
+        .map(|(b, _)| (b[1] - b[0]).truncate().length())
         .collect();
     let middle = diagonals.len() / 2;
     let (_, median, _) = diagonals.select_nth_unstable_by(middle, f64::total_cmp);

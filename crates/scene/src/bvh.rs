@@ -314,9 +314,9 @@ impl std::fmt::Debug for BoxTree {
 impl BoxTree {
     /// Builds the tree over `boxes` (`[min, max]` each); box `i` is item `i`. Boxes that
     /// are not finite are never found.
-    pub fn new(boxes: &[[DVec3; 2]]) -> Self {
+    pub fn new(boxes: impl IntoIterator<Item = [DVec3; 2]>) -> Self {
         let boxes: Vec<BvhAabb> = boxes
-            .iter()
+            .into_iter()
             .map(|[min, max]| {
                 let lo = min.as_vec3();
                 let hi = max.as_vec3();
