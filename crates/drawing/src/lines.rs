@@ -127,28 +127,16 @@ pub(crate) struct MeshEdges {
     triangles: Vec<u32>,
 }
 
-/// A vertex position as exact bits (-0.0 taken as 0.0).
-fn weld_key(p: glam::Vec3) -> [u32; 3] {
-    [p.x + 0.0, p.y + 0.0, p.z + 0.0].map(f32::to_bits)
-}
-
 impl MeshEdges {
     pub(crate) fn of(mesh: &Mesh) -> Self {
-        let positions = mesh.positions();
-        let mut welded: HashMap<[u32; 3], u32> = HashMap::with_capacity(positions.len());
-        let mut first_of: Vec<u32> = Vec::new();
-        let ids: Vec<u32> = positions
-            .iter()
-            .enumerate()
-            .map(|(v, &p)| {
-                let next = welded.len() as u32;
-                let id = *welded.entry(weld_key(p)).or_insert(next);
-                if id == next {
-                    first_of.push(v as u32);
-                }
-                id
-            })
-            .collect();
+        let (ids, welded) = riss_scene::topology::welded_vertex_ids(mesh.positions());
+        // A representative vertex of each welded one: its first.
+        let mut first_of = vec![u32::MAX; welded];
+        for (v, &w) in ids.iter().enumerate() {
+            if first_of[w as usize] == u32::MAX {
+                first_of[w as usize] = v as u32;
+            }
+        }
         let mut half: Vec<(u32, u32, u32)> = Vec::with_capacity(mesh.triangle_count() * 3);
         for (t, tri) in mesh.triangles().iter().enumerate() {
             let w = tri.map(|v| ids[v as usize]);

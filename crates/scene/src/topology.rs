@@ -17,8 +17,9 @@ fn weld_key(p: Vec3) -> [u32; 3] {
 }
 
 /// Every vertex's welded id (equal positions, equal ids, numbered from 0 in order of
-/// first appearance) and the number of welded vertices.
-pub(crate) fn welded_vertex_ids(positions: &[Vec3]) -> (Vec<u32>, usize) {
+/// first appearance) and the number of welded vertices: the one weld of select linked,
+/// loose parts, vertex moves and the drawings' edges.
+pub fn welded_vertex_ids(positions: &[Vec3]) -> (Vec<u32>, usize) {
     let mut welded: HashMap<[u32; 3], u32> = HashMap::with_capacity(positions.len());
     let ids = positions
         .iter()

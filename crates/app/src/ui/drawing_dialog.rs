@@ -2,6 +2,8 @@
 //! the sheet, and the export to SVG, PDF or DXF through the same
 //! [`riss_editor::files::write_drawing`].
 
+use std::sync::mpsc::{Receiver, TryRecvError};
+
 use egui::{Color32, Pos2, Shape, Stroke, Vec2};
 use riss_drawing::{ProjectionMethod, Scale, Sheet};
 use riss_editor::files::{DRAWING_FORMATS, DrawingRequest, DrawingViews, write_drawing};
@@ -15,8 +17,11 @@ pub struct DrawingDialog {
     scale_text: String,
     section: f64,
     use_section: bool,
-    /// The sheet for (request, scene content revision), recomputed when either changes.
+    /// The last sheet made, for (request, scene content revision).
     preview: Option<(DrawingRequest, u64, Sheet)>,
+    /// The sheet being made on a worker thread (hidden lines of a big scene take
+    /// seconds; the window stays responsive and shows the last sheet meanwhile).
+    pending: Option<(DrawingRequest, u64, Receiver<Sheet>)>,
 }
 
 impl DrawingDialog {
@@ -31,6 +36,7 @@ impl DrawingDialog {
             section: 0.5,
             use_section: false,
             preview: None,
+            pending: None,
         }
     }
 
@@ -48,17 +54,29 @@ impl DrawingDialog {
             .resizable(false)
             .show(ctx, |ui| {
                 self.choices(ui);
-                let sheet = self.sheet(&state.doc.scene, state.content_revision());
+                self.update_preview(&state.doc.scene, state.content_revision());
                 ui.separator();
-                preview(ui, sheet);
-                ui.label(format!(
-                    "{} {:.0} x {:.0} mm, scale {}",
-                    sheet.size_name, sheet.width, sheet.height, sheet.scale
-                ));
+                if let Some((_, _, sheet)) = &self.preview {
+                    preview(ui, sheet);
+                    let updating = if self.pending.is_some() {
+                        " (updating…)"
+                    } else {
+                        ""
+                    };
+                    ui.label(format!(
+                        "{} {:.0} x {:.0} mm, scale {}{updating}",
+                        sheet.size_name, sheet.width, sheet.height, sheet.scale
+                    ));
+                } else {
+                    ui.spinner();
+                }
                 if ui.button("Export SVG / PDF / DXF…").clicked() {
                     export = true;
                 }
             });
+        if self.pending.is_some() {
+            ctx.request_repaint_after(std::time::Duration::from_millis(50));
+        }
         if export {
             let mut dialog = rfd::FileDialog::new();
             for (label, extensions) in DRAWING_FORMATS {
@@ -68,8 +86,15 @@ impl DrawingDialog {
                 dialog = dialog.set_file_name(name);
             }
             if let Some(path) = dialog.save_file() {
-                let sheet = self.sheet(&state.doc.scene, state.content_revision());
-                match write_drawing(sheet, &path, None) {
+                // The preview when it is of this request and scene; else made now.
+                let revision = state.content_revision();
+                let sheet = match &self.preview {
+                    Some((request, at, sheet)) if *request == self.request && *at == revision => {
+                        sheet.clone()
+                    }
+                    _ => self.request.sheet(&state.doc.scene),
+                };
+                match write_drawing(&sheet, &path, None) {
                     Ok(()) => state.message(
                         MessageLevel::Info,
                         format!("Drawing exported to {}", path.display()),
@@ -149,16 +174,40 @@ impl DrawingDialog {
             });
     }
 
-    fn sheet(&mut self, scene: &Scene, revision: u64) -> &Sheet {
-        let stale = self
+    /// Takes a finished sheet from the worker, and starts one for the current request
+    /// and scene when neither the preview nor the work in progress is of them.
+    fn update_preview(&mut self, scene: &Scene, revision: u64) {
+        if let Some((request, at, receiver)) = &self.pending {
+            match receiver.try_recv() {
+                Ok(sheet) => {
+                    self.preview = Some((request.clone(), *at, sheet));
+                    self.pending = None;
+                }
+                Err(TryRecvError::Disconnected) => self.pending = None,
+                Err(TryRecvError::Empty) => {}
+            }
+        }
+        let current = |r: &DrawingRequest, at: u64| *r == self.request && at == revision;
+        let shown = self
             .preview
             .as_ref()
-            .is_none_or(|(request, at, _)| *request != self.request || *at != revision);
-        if stale {
-            let sheet = self.request.sheet(scene);
-            self.preview = Some((self.request.clone(), revision, sheet));
+            .is_some_and(|(r, at, _)| current(r, *at));
+        let coming = self
+            .pending
+            .as_ref()
+            .is_some_and(|(r, at, _)| current(r, *at));
+        // One worker at a time: while choices change faster than sheets are made, the
+        // latest request starts when the running one is done.
+        if shown || coming || self.pending.is_some() {
+            return;
         }
-        &self.preview.as_ref().expect("just made").2
+        // A snapshot shares the meshes; the worker owns it.
+        let (snapshot, request) = (scene.clone(), self.request.clone());
+        let (sender, receiver) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let _ = sender.send(request.sheet(&snapshot));
+        });
+        self.pending = Some((self.request.clone(), revision, receiver));
     }
 }
 

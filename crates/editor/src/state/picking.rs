@@ -212,7 +212,9 @@ impl EditorState {
         self.set_selection(after);
     }
 
-    fn record_triangle_selection(&mut self, before: TriangleSelection) {
+    /// Records the change of the triangle selection since `before` as an undo edit (in
+    /// the open step, if any), nothing when it did not change.
+    pub(super) fn record_triangle_selection(&mut self, before: TriangleSelection) {
         if before != self.doc.triangles {
             let after = std::mem::replace(&mut self.doc.triangles, before.clone());
             self.apply_edit("Select triangles", Edit::Triangles { before, after });
@@ -335,11 +337,7 @@ impl EditorState {
             seeds,
             riss_scene::selection::Linking::Vertices,
         );
-        let before = self.doc.triangles.clone();
-        self.doc
-            .triangles
-            .apply(&self.doc.scene, node, &linked, SelectMode::Add);
-        self.record_triangle_selection(before);
+        self.select_triangles_of(node, &linked, SelectMode::Add);
         true
     }
 

@@ -73,15 +73,17 @@ impl EditorState {
     }
 
     /// Replaces the active node's triangle selection by `triangles` (one undo step).
-    fn select_triangles_of(&mut self, node: NodeId, triangles: &[u32], mode: SelectMode) {
+    pub(super) fn select_triangles_of(
+        &mut self,
+        node: NodeId,
+        triangles: &[u32],
+        mode: SelectMode,
+    ) {
         let before = self.doc.triangles.clone();
         self.doc
             .triangles
             .apply(&self.doc.scene, node, triangles, mode);
-        if before != self.doc.triangles {
-            let after = std::mem::replace(&mut self.doc.triangles, before.clone());
-            self.apply_edit("Select triangles", Edit::Triangles { before, after });
-        }
+        self.record_triangle_selection(before);
     }
 
     /// Selects exactly `triangles` of the active node (the command line's
@@ -354,10 +356,7 @@ impl EditorState {
             // The triangle indices changed (or the selection moved to new nodes).
             let before = self.doc.triangles.clone();
             self.doc.triangles.clear_node(node);
-            if before != self.doc.triangles {
-                let after = std::mem::replace(&mut self.doc.triangles, before.clone());
-                self.apply_edit(label, Edit::Triangles { before, after });
-            }
+            self.record_triangle_selection(before);
         }
         self.history.end_step();
         if self
