@@ -88,15 +88,23 @@ impl FromStr for Scale {
     }
 }
 
-/// The ISO 5455 scales tried, largest first, when none is given.
+/// The ISO 5455 scales tried, largest first, when none is given: enlargements from
+/// 5,000,000:1 down (the 1-2-5 series, for tiny parts in large units, such as a model in
+/// metres) and reductions down to 1:5,000,000,000.
 fn standard_scales() -> Vec<Scale> {
-    let mut out: Vec<Scale> = [50.0, 20.0, 10.0, 5.0, 2.0]
-        .into_iter()
-        .map(|n| Scale {
-            sheet: n,
-            model: 1.0,
-        })
-        .collect();
+    let mut out = Vec::new();
+    let mut decade = 1e6;
+    while decade >= 1.0 {
+        for n in [5.0, 2.0, 1.0] {
+            if n * decade > 1.0 {
+                out.push(Scale {
+                    sheet: n * decade,
+                    model: 1.0,
+                });
+            }
+        }
+        decade /= 10.0;
+    }
     let mut decade = 1.0;
     for _ in 0..9 {
         for n in [1.0, 2.0, 5.0] {
@@ -299,10 +307,12 @@ pub fn make_sheet(scene: &Scene, options: &SheetOptions) -> Sheet {
         .map(|&view| draw_view_cached(scene, view, &options.drawing, &mut edges))
         .collect();
     let gap_for = |content: DVec2| (0.08 * content.max_element()).clamp(10.0, 40.0);
+    // The room for the views: inside the border, above the title block, with 6 mm more on
+    // top for the view titles.
     let free = |w: f64, h: f64| {
         DVec2::new(
             w - 2.0 * MARGIN - 10.0,
-            h - 2.0 * MARGIN - TITLE_HEIGHT - 10.0,
+            h - 2.0 * MARGIN - TITLE_HEIGHT - 16.0,
         )
     };
     let scale = options.scale.unwrap_or_else(|| {
@@ -333,7 +343,7 @@ pub fn make_sheet(scene: &Scene, options: &SheetOptions) -> Sheet {
         .unwrap_or((
             "custom",
             (content.x + 2.0 * MARGIN + 10.0).max(TITLE_WIDTH + 2.0 * MARGIN),
-            content.y + 2.0 * MARGIN + TITLE_HEIGHT + 10.0,
+            content.y + 2.0 * MARGIN + TITLE_HEIGHT + 16.0,
         ));
     // Centre the content in the room above the title block.
     let room_origin = DVec2::new(MARGIN + 5.0, MARGIN + TITLE_HEIGHT + 5.0);
