@@ -1433,6 +1433,90 @@ fn drawing_writes_svg_pdf_dxf_and_json_pieces() {
 }
 
 #[test]
+fn drawing_perspective_views_look_from_the_eye_given() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("persp.json");
+    let eye = DVec3::new(2.0, 1.5, 3.0);
+    let target = DVec3::new(0.0, 0.5, 0.0);
+    run(&[
+        "drawing",
+        "default",
+        "--out",
+        dir.path().join("persp.svg").to_str().unwrap(),
+        "--views",
+        "perspective",
+        "--eye",
+        "2,1.5,3",
+        "--target",
+        "0,0.5,0",
+        "--json",
+        json.to_str().unwrap(),
+    ])
+    .unwrap();
+    let pieces: Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let pieces = pieces.as_array().unwrap();
+    assert!(pieces.len() > 20 && pieces.iter().all(|p| p["view"] == "perspective"));
+    // The sheet is a central projection from the eye: the sheet points of world points
+    // are, up to one scale and offset, their directions from the eye divided by depth.
+    let forward = (target - eye).normalize();
+    let right = forward.cross(DVec3::Y).normalize();
+    let up = right.cross(forward);
+    let mut fits = Vec::new();
+    for piece in pieces {
+        for (w, s) in piece["world"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(piece["sheet"].as_array().unwrap())
+        {
+            let w: Vec<f64> = w
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect();
+            let s: Vec<f64> = s
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect();
+            let c = DVec3::new(w[0], w[1], w[2]) - eye;
+            let depth = c.dot(forward);
+            assert!(depth > 0.0);
+            fits.push((c.dot(right) / depth, c.dot(up) / depth, s[0], s[1]));
+        }
+    }
+    // Sheet x = k * u + x0 and sheet y = k * v + y0 (mm, y up) for one k.
+    let (a, b) = (fits[0], fits[fits.len() / 2]);
+    let k = (b.2 - a.2) / (b.0 - a.0);
+    assert!(k > 0.0);
+    for (u, v, x, y) in &fits {
+        assert!((a.2 + k * (u - a.0) - x).abs() < 1e-6, "x {x}");
+        assert!((a.3 + k * (v - a.1) - y).abs() < 1e-6, "y {y}");
+    }
+    // The eye needs a perspective view, and a place apart from the target.
+    let out = dir.path().join("never.svg");
+    for (args, named) in [
+        (vec!["--views", "front", "--eye", "1,2,3"], "--eye"),
+        (
+            vec!["--views", "persp", "--eye", "0,0,0", "--target", "0,0,0"],
+            "--eye",
+        ),
+        (
+            vec!["--views", "persp", "--eye", "5,0,0", "--near=-1"],
+            "--near",
+        ),
+    ] {
+        let mut full = vec!["drawing", "default", "--out", out.to_str().unwrap()];
+        full.extend(args);
+        let message = run(&full).err().unwrap().to_string();
+        assert!(message.contains(named), "{message}");
+    }
+    assert!(!out.exists());
+}
+
+#[test]
 fn drawing_refuses_bad_arguments_naming_them_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("never.svg");

@@ -62,8 +62,8 @@ fn draw_three_views(scene: &Scene) -> (f64, Duration, usize) {
 /// crossing, each piece's midpoint tested against every triangle (strictly inside, nearer
 /// by the same tolerance). Returns the visible length (view units).
 fn brute_force_visible(scene: &Scene, view: DrawingView) -> f64 {
-    let projection = view.projection();
-    let lines = extract_lines(scene, projection.projector(), &LineOptions::default());
+    let projection = view.projection(scene);
+    let lines = extract_lines(scene, projection.viewer(), &LineOptions::default());
     let mut triangles = Vec::new();
     for (_, node) in scene.nodes() {
         let Some(mesh) = node.mesh().and_then(|m| scene.mesh(m)) else {

@@ -9,7 +9,7 @@ use riss_scene::{NodeId, Scene};
 
 use crate::hidden::Occluders;
 use crate::lines::{EdgeCache, LineOptions, SectionPlane, extract_lines_cached};
-use crate::view::DrawingView;
+use crate::view::{DrawingView, ViewProjection};
 
 /// What a drawing shows and how.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -103,22 +103,24 @@ pub fn draw_view_cached(
     options: &DrawingOptions,
     cache: &mut EdgeCache,
 ) -> ViewLines {
-    let projection = view.projection();
-    let projector = projection.projector();
+    let projection = view.projection(scene);
     let section = options
         .section
-        .and_then(|f| section_plane(scene, projector, f));
+        .and_then(|f| section_plane(scene, projection.axis(), f));
+    let near = projection.near_clip();
     let lines = extract_lines_cached(
         scene,
-        projector,
+        projection.viewer(),
         &LineOptions {
             crease_degrees: options.crease_degrees,
             section,
+            clip: near,
         },
         cache,
     );
     let to_view = |p: DVec3| projection.project(p);
-    let occluders = Occluders::new(scene, &to_view, section.as_ref());
+    let clips: Vec<SectionPlane> = section.into_iter().chain(near).collect();
+    let occluders = Occluders::new(scene, &to_view, &clips);
     let epsilon = occluders.epsilon;
     // Each line's pieces: (node, hidden_by, view a, view b, world a, world b).
     let pieces: Vec<(NodeId, u32, DVec3, DVec3, DVec3, DVec3)> = lines
@@ -136,7 +138,8 @@ pub fn draw_view_cached(
                         } else if t == 1.0 {
                             (b, line.b)
                         } else {
-                            (a + (b - a) * t, line.a + (line.b - line.a) * t)
+                            let s = projection.world_parameter(line.a, line.b, t);
+                            (a + (b - a) * t, line.a + (line.b - line.a) * s)
                         }
                     };
                     let ((va, wa), (vb, wb)) = (at(t0), at(t1));
@@ -172,7 +175,21 @@ pub fn draw_view_cached(
     let mut polylines = chain(scene, &pieces);
     polylines.sort_by_key(|p| (p.hidden_by, p.node));
     let b = scene.visible_world_aabb();
-    let bounds = if b.is_empty() {
+    let bounds = if let ViewProjection::Central(_) = projection {
+        // Perspective: the box's corners may lie behind the eye; the frame is what is
+        // drawn.
+        let mut lo = DVec2::INFINITY;
+        let mut hi = DVec2::NEG_INFINITY;
+        for p in polylines.iter().flat_map(|p| &p.points) {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        if lo.x <= hi.x {
+            [lo, hi]
+        } else {
+            [DVec2::ZERO, DVec2::ZERO]
+        }
+    } else if b.is_empty() {
         [DVec2::ZERO, DVec2::ZERO]
     } else {
         let mut lo = DVec2::INFINITY;

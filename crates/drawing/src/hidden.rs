@@ -26,12 +26,12 @@ pub(crate) struct Occluders {
 
 impl Occluders {
     /// Every shown triangle of `scene` mapped to view space by `to_view` (and cut by the
-    /// section plane, world space, when given). Triangles that project to no area are left
-    /// out: seen edge-on they hide nothing.
+    /// `clips` planes, world space: a section, a perspective view's near plane). Triangles
+    /// that project to no area are left out: seen edge-on they hide nothing.
     pub(crate) fn new(
         scene: &Scene,
         to_view: &(dyn Fn(DVec3) -> DVec3 + Sync),
-        section: Option<&SectionPlane>,
+        clips: &[SectionPlane],
     ) -> Self {
         let mut triangles = Vec::new();
         for (_, node) in scene.nodes() {
@@ -55,22 +55,26 @@ impl Occluders {
                 .map(|&p| to_view(p))
                 .collect();
             let corners = |tri: &[u32; 3], of: &[DVec3]| tri.map(|v| of[v as usize]);
-            match section {
-                None => triangles.par_extend(
+            match clips {
+                [] => triangles.par_extend(
                     mesh.triangles()
                         .par_iter()
                         .with_min_len(4096)
                         .map(|tri| corners(tri, &view_positions)),
                 ),
-                Some(plane) => triangles.par_extend(
+                planes => triangles.par_extend(
                     mesh.triangles()
                         .par_iter()
                         .with_min_len(4096)
                         .flat_map_iter(|tri| {
-                            plane
-                                .clip_triangle(corners(tri, &world_positions))
-                                .into_iter()
-                                .map(|t| t.map(to_view))
+                            let mut kept = vec![corners(tri, &world_positions)];
+                            for plane in planes {
+                                kept = kept
+                                    .into_iter()
+                                    .flat_map(|t| plane.clip_triangle(t))
+                                    .collect();
+                            }
+                            kept.into_iter().map(|t| t.map(to_view))
                         }),
                 ),
             }

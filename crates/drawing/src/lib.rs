@@ -34,4 +34,6 @@ pub use sheet::{
     ViewSet, make_sheet,
 };
 pub use svg::{HIDDEN_DASH, HIDDEN_WIDTH, VISIBLE_WIDTH, to_svg};
-pub use view::{DrawingView, UnknownView};
+pub use view::{
+    DrawingView, PERSPECTIVE_FOVY_DEGREES, PERSPECTIVE_FROM, UnknownView, ViewProjection,
+};

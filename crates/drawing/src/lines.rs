@@ -99,6 +99,27 @@ impl SectionPlane {
     }
 }
 
+/// Where the viewer is, for telling the faces turned towards it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Viewer {
+    /// Far away along a direction: the projectors' (unit, away from the viewer) of a
+    /// parallel view.
+    Direction(DVec3),
+    /// At a point: a perspective view's eye.
+    Eye(DVec3),
+}
+
+impl Viewer {
+    /// Negative when a face with `normal` through `point` is turned towards the viewer,
+    /// positive when away, zero when seen edge-on.
+    pub fn facing(&self, normal: DVec3, point: DVec3) -> f64 {
+        match self {
+            Viewer::Direction(projector) => normal.dot(*projector),
+            Viewer::Eye(eye) => normal.dot(point - *eye),
+        }
+    }
+}
+
 /// Which lines to extract.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LineOptions {
@@ -106,6 +127,9 @@ pub struct LineOptions {
     pub crease_degrees: f64,
     /// The section plane, if the view is a section.
     pub section: Option<SectionPlane>,
+    /// A plane that cuts lines away like the section plane but draws no section lines: a
+    /// perspective view's near plane.
+    pub clip: Option<SectionPlane>,
 }
 
 impl Default for LineOptions {
@@ -113,6 +137,7 @@ impl Default for LineOptions {
         Self {
             crease_degrees: 30.0,
             section: None,
+            clip: None,
         }
     }
 }
@@ -194,17 +219,16 @@ impl std::fmt::Debug for EdgeCache {
     }
 }
 
-/// The lines of every shown node of `scene` for a view whose projectors run along
-/// `projector` (world, unit, away from the viewer), in a fixed order (nodes in id order,
-/// edges in welded-vertex order).
-pub fn extract_lines(scene: &Scene, projector: DVec3, options: &LineOptions) -> Vec<Line> {
-    extract_lines_cached(scene, projector, options, &mut EdgeCache::new())
+/// The lines of every shown node of `scene` for a view from `viewer`, in a fixed order
+/// (nodes in id order, edges in welded-vertex order).
+pub fn extract_lines(scene: &Scene, viewer: Viewer, options: &LineOptions) -> Vec<Line> {
+    extract_lines_cached(scene, viewer, options, &mut EdgeCache::new())
 }
 
 /// [`extract_lines`] with the meshes' edges taken from (and added to) `cache`.
 pub fn extract_lines_cached(
     scene: &Scene,
-    projector: DVec3,
+    viewer: Viewer,
     options: &LineOptions,
     cache: &mut EdgeCache,
 ) -> Vec<Line> {
@@ -226,7 +250,7 @@ pub fn extract_lines_cached(
             .entry(mesh_id)
             .or_insert_with(|| MeshEdges::of(mesh));
         let world = node.world_from_local();
-        out.extend(node_lines(id, mesh, edges, &world, projector, cos_crease));
+        out.extend(node_lines(id, mesh, edges, &world, viewer, cos_crease));
         if let Some(plane) = &options.section {
             for t in 0..mesh.triangle_count() {
                 let tri = mesh.triangle_vertices(t).map(|p| world.transform_point3(p));
@@ -241,9 +265,8 @@ pub fn extract_lines_cached(
             }
         }
     }
-    match &options.section {
-        None => out,
-        Some(plane) => out
+    if let Some(plane) = &options.section {
+        out = out
             .into_iter()
             .filter_map(|line| {
                 if line.kind == LineKind::Section {
@@ -253,8 +276,19 @@ pub fn extract_lines_cached(
                     .clip_segment(line.a, line.b)
                     .map(|(a, b)| Line { a, b, ..line })
             })
-            .collect(),
+            .collect();
     }
+    if let Some(plane) = &options.clip {
+        out = out
+            .into_iter()
+            .filter_map(|line| {
+                plane
+                    .clip_segment(line.a, line.b)
+                    .map(|(a, b)| Line { a, b, ..line })
+            })
+            .collect();
+    }
+    out
 }
 
 /// The lines of one node.
@@ -263,7 +297,7 @@ fn node_lines(
     mesh: &Mesh,
     edges: &MeshEdges,
     world: &DAffine3,
-    projector: DVec3,
+    viewer: Viewer,
     cos_crease: f64,
 ) -> Vec<Line> {
     let normal = |t: u32| {
@@ -277,11 +311,16 @@ fn node_lines(
         .with_min_len(4096)
         .filter_map(|e| {
             let around = &edges.triangles[edges.start[e] as usize..edges.start[e + 1] as usize];
+            let [a, b] = edges.ends[e];
+            let p = |v: u32| world.transform_point3(mesh.positions()[v as usize].as_dvec3());
             let kind = match around {
                 [_] => LineKind::Boundary,
                 [t, u] => {
                     let (n, m) = (normal(*t), normal(*u));
-                    let (fn_, fm) = (n.dot(projector), m.dot(projector));
+                    // Both faces contain the edge: seen from a point, their facing is
+                    // judged at the same place.
+                    let at = p(a);
+                    let (fn_, fm) = (viewer.facing(n, at), viewer.facing(m, at));
                     if (fn_ < 0.0) != (fm < 0.0) {
                         LineKind::Silhouette
                     } else if n.dot(m) < cos_crease - 1e-12 {
@@ -292,8 +331,6 @@ fn node_lines(
                 }
                 _ => LineKind::Boundary,
             };
-            let [a, b] = edges.ends[e];
-            let p = |v: u32| world.transform_point3(mesh.positions()[v as usize].as_dvec3());
             Some(Line {
                 node,
                 kind,

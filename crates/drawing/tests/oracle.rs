@@ -6,7 +6,7 @@
 
 use glam::{DQuat, DVec2, DVec3, Vec3};
 use riss_drawing::lines::{LineOptions, extract_lines};
-use riss_drawing::{DrawingOptions, DrawingView, draw_view};
+use riss_drawing::{DrawingOptions, DrawingView, ViewProjection, draw_view};
 use riss_math::{Ray, WatertightRay};
 use riss_scene::{Mesh, Scene, Transform};
 
@@ -110,8 +110,14 @@ fn random_scene(rng: &mut Rng) -> Scene {
 }
 
 /// Whether anything of the scene lies along the ray from `p` towards the viewer (the
-/// projector reversed), beyond a tolerance of the scene's size: every triangle tested.
-fn seen(scene: &Scene, p: DVec3, projector: DVec3, tolerance: f64) -> bool {
+/// projector reversed, up to the eye of a perspective view), beyond a tolerance of the
+/// scene's size: every triangle tested.
+fn seen(scene: &Scene, p: DVec3, projection: &ViewProjection, tolerance: f64) -> bool {
+    let projector = projection.projector_at(p);
+    let reach = match projection {
+        ViewProjection::Central(c) => (c.eye() - p).length(),
+        ViewProjection::Parallel(_) => f64::INFINITY,
+    };
     let ray = Ray::new(p, -projector).unwrap();
     for (_, node) in scene.nodes() {
         let Some(mesh) = node.mesh().and_then(|m| scene.mesh(m)) else {
@@ -130,8 +136,9 @@ fn seen(scene: &Scene, p: DVec3, projector: DVec3, tolerance: f64) -> bool {
             if normal.dot(projector).abs() < 1e-6 {
                 continue;
             }
-            if let Some(hit) = watertight.intersect(a, b, c, f64::INFINITY)
+            if let Some(hit) = watertight.intersect(a, b, c, reach)
                 && hit.t > tolerance
+                && kept(projection, p - projector * hit.t)
             {
                 return false;
             }
@@ -140,12 +147,19 @@ fn seen(scene: &Scene, p: DVec3, projector: DVec3, tolerance: f64) -> bool {
     true
 }
 
+/// Whether a perspective view's near plane keeps world point `p` (parallel views keep all).
+fn kept(projection: &ViewProjection, p: DVec3) -> bool {
+    projection
+        .near_clip()
+        .is_none_or(|plane| plane.distance(p) >= 0.0)
+}
+
 /// Whether `p` is seen, or `None` when that is ambiguous: the point lies within a hair
 /// (on the sheet) of the outline of a triangle in front of it, where which side a ray
 /// grazing that edge falls on decides nothing about the drawing.
 fn seen_clearly(
     scene: &Scene,
-    projection: &riss_math::ParallelProjection,
+    projection: &ViewProjection,
     p: DVec3,
     tolerance: f64,
     hair: f64,
@@ -156,10 +170,16 @@ fn seen_clearly(
             continue;
         };
         let world = node.world_from_local();
-        for t in 0..mesh.triangle_count() {
-            let v = mesh
-                .triangle_vertices(t)
-                .map(|c| projection.project(world.transform_point3(c)));
+        // What the near plane of a perspective view keeps of each triangle.
+        let parts = (0..mesh.triangle_count()).flat_map(|t| {
+            let corners = mesh.triangle_vertices(t).map(|c| world.transform_point3(c));
+            match projection.near_clip() {
+                Some(plane) => plane.clip_triangle(corners),
+                None => vec![corners],
+            }
+        });
+        for corners in parts {
+            let v = corners.map(|c| projection.project(c));
             if v.iter().all(|c| c.z >= q.z - tolerance) {
                 continue;
             }
@@ -177,7 +197,7 @@ fn seen_clearly(
             }
         }
     }
-    Some(seen(scene, p, projection.projector(), tolerance))
+    Some(seen(scene, p, projection, tolerance))
 }
 
 /// Distance from `p` to segment a-b (2D).
@@ -189,8 +209,7 @@ fn to_segment(p: DVec2, a: DVec2, b: DVec2) -> f64 {
 
 fn check(scene: &Scene, view: DrawingView, what: &str) -> (usize, usize, usize) {
     let drawing = draw_view(scene, view, &DrawingOptions::default());
-    let projection = view.projection();
-    let projector = projection.projector();
+    let projection = view.projection(scene);
     let size = scene.visible_world_aabb().size().max_element();
     let tolerance = 1e-9 * size.max(1.0) * 10.0;
     let hair = 1e-6 * size.max(1.0);
@@ -231,7 +250,7 @@ fn check(scene: &Scene, view: DrawingView, what: &str) -> (usize, usize, usize) 
         }
     }
     // Completeness: every seen sample of every extracted line is on a visible piece.
-    let lines = extract_lines(scene, projector, &LineOptions::default());
+    let lines = extract_lines(scene, projection.viewer(), &LineOptions::default());
     let visible: Vec<(DVec2, DVec2)> = drawing
         .polylines
         .iter()
@@ -246,7 +265,9 @@ fn check(scene: &Scene, view: DrawingView, what: &str) -> (usize, usize, usize) 
     for line in &lines {
         for s in [0.23, 0.5, 0.77] {
             let p = line.a + (line.b - line.a) * s;
-            if seen_clearly(scene, &projection, p, tolerance, hair) != Some(true) {
+            if !kept(&projection, p)
+                || seen_clearly(scene, &projection, p, tolerance, hair) != Some(true)
+            {
                 continue;
             }
             let q = projection.project(p).truncate();
@@ -265,7 +286,7 @@ fn check(scene: &Scene, view: DrawingView, what: &str) -> (usize, usize, usize) 
     (visible_samples, hidden_samples, ambiguous)
 }
 
-const VIEWS: [DrawingView; 8] = [
+const VIEWS: [DrawingView; 9] = [
     DrawingView::Front,
     DrawingView::Top,
     DrawingView::Right,
@@ -274,7 +295,21 @@ const VIEWS: [DrawingView; 8] = [
     DrawingView::Dimetric,
     DrawingView::Cavalier(45.0),
     DrawingView::Cabinet(30.0),
+    DrawingView::Perspective(None),
 ];
+
+/// At least `least` samples judged seen and as many hidden, and under 5 % ambiguous.
+fn assert_judged_enough((seen, hidden, ambiguous): (usize, usize, usize), least: usize) {
+    assert!(
+        seen > least && hidden > least,
+        "{seen} seen, {hidden} hidden"
+    );
+    assert!(
+        ambiguous * 20 < seen + hidden,
+        "{ambiguous} ambiguous samples of {}",
+        seen + hidden
+    );
+}
 
 #[test]
 fn pieces_agree_with_brute_force_on_random_scenes() {
@@ -289,15 +324,30 @@ fn pieces_agree_with_brute_force_on_random_scenes() {
             ambiguous_total += a;
         }
     }
-    assert!(
-        seen_total > 1000 && hidden_total > 1000,
-        "{seen_total} seen, {hidden_total} hidden"
-    );
-    assert!(
-        ambiguous_total * 20 < seen_total + hidden_total,
-        "{ambiguous_total} ambiguous samples of {}",
-        seen_total + hidden_total
-    );
+    assert_judged_enough((seen_total, hidden_total, ambiguous_total), 1000);
+}
+
+#[test]
+fn perspective_views_from_inside_the_scene_agree_with_brute_force() {
+    // Eyes among the parts, near planes cutting through some of them: strong perspective,
+    // and what lies nearer than the near plane is cut away, lines and occluders alike.
+    let mut rng = Rng(0x9E75_1DE5_CE4E_0001);
+    let (mut seen_total, mut hidden_total, mut ambiguous_total) = (0, 0, 0);
+    for round in 0..4 {
+        let scene = random_scene(&mut rng);
+        let eye = DVec3::new(rng.unit() * 2.0 - 1.0, 0.5 + rng.unit(), 2.5);
+        let target = DVec3::new(rng.unit() - 0.5, 0.5, -1.0);
+        let camera = riss_math::CentralProjection::new(eye, target, DVec3::Y, 0.3).unwrap();
+        let (v, h, a) = check(
+            &scene,
+            DrawingView::Perspective(Some(camera)),
+            &format!("scene {round}"),
+        );
+        seen_total += v;
+        hidden_total += h;
+        ambiguous_total += a;
+    }
+    assert_judged_enough((seen_total, hidden_total, ambiguous_total), 200);
 }
 
 #[test]

@@ -50,7 +50,7 @@ fn the_three_risse_share_x_and_heights_at_true_scale() {
         };
         assert_eq!(side.lines.view, expected_side);
         let on = |v: &riss_drawing::PlacedView, p: DVec3| {
-            v.to_sheet(v.lines.view.projection().project(p).truncate())
+            v.to_sheet(v.lines.view.parallel().unwrap().project(p).truncate())
         };
         for p in [
             DVec3::new(0.3, 1.2, -0.7),
@@ -273,10 +273,15 @@ fn dxf_reads_back_in_model_units_on_its_layers() {
 
 #[test]
 fn json_pieces_project_onto_their_sheet_points() {
+    let scene = default_scene();
     let s = make_sheet(
-        &default_scene(),
+        &scene,
         &SheetOptions {
-            views: ViewSet::Views(vec![DrawingView::Isometric, DrawingView::Cabinet(30.0)]),
+            views: ViewSet::Views(vec![
+                DrawingView::Isometric,
+                DrawingView::Cabinet(30.0),
+                DrawingView::Perspective(None),
+            ]),
             ..SheetOptions::default()
         },
     );
@@ -290,7 +295,7 @@ fn json_pieces_project_onto_their_sheet_points() {
             .iter()
             .find(|v| v.lines.view.name() == piece.view)
             .unwrap();
-        let projection = view.lines.view.projection();
+        let projection = view.lines.view.projection(&scene);
         assert_eq!(piece.sheet.len(), piece.world.len());
         for (sheet, world) in piece.sheet.iter().zip(&piece.world) {
             let at = view.to_sheet(projection.project(DVec3::from_array(*world)).truncate());

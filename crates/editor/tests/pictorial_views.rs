@@ -32,7 +32,7 @@ fn pictorial_panes_pick_along_their_drawings_projectors() {
     ] {
         s.set_view_kind(0, kind);
         let pane = s.panes[0];
-        let drawing = kind.drawing_view().unwrap().projection();
+        let drawing = kind.drawing_view().unwrap().parallel().unwrap();
         let pixel = pane
             .view
             .camera
@@ -88,4 +88,52 @@ fn pictorial_panes_pick_along_their_drawings_projectors() {
     // Names as the command line spells them.
     assert_eq!("cabinet".parse::<ViewKind>().unwrap(), ViewKind::Cabinet);
     assert_eq!("iso".parse::<ViewKind>().unwrap(), ViewKind::Isometric);
+}
+
+#[test]
+fn perspective_drawings_look_through_the_perspective_pane() {
+    use riss_drawing::{DrawingView, ViewProjection};
+    use riss_editor::files::{DrawingRequest, DrawingViews, perspective_drawing_camera};
+    let mut s = editor();
+    s.set_view_kind(0, ViewKind::Perspective);
+    let camera = s.panes[0].view.camera;
+    let drawing_camera = perspective_drawing_camera(&camera).expect("a perspective pane");
+    assert!((drawing_camera.eye() - camera.eye).length() < 1e-12);
+    assert!((drawing_camera.target() - camera.center).length() < 1e-9);
+    // Orthographic panes have none.
+    s.set_view_kind(1, ViewKind::Front);
+    assert!(perspective_drawing_camera(&s.panes[1].view.camera).is_none());
+    let request = DrawingRequest {
+        views: DrawingViews::One(DrawingView::Perspective(None)),
+        perspective_camera: Some(drawing_camera),
+        ..DrawingRequest::default()
+    };
+    let sheet = request.sheet(&s.doc.scene);
+    let [view] = &sheet.views[..] else {
+        panic!("one view")
+    };
+    assert_eq!(
+        view.lines.view,
+        DrawingView::Perspective(Some(drawing_camera))
+    );
+    let projection = view.lines.view.projection(&s.doc.scene);
+    assert_eq!(projection, ViewProjection::Central(drawing_camera));
+    // A point the pane shows at a pixel, the drawing shows at the matching place: the
+    // drawing's projection of it equals the pane's, up to the sheet's scale.
+    let pane = s.panes[0];
+    let viewport = riss_math::Viewport::new(0.0, 0.0, pane.size.x, pane.size.y);
+    let (a, b) = (DVec3::new(0.3, 0.1, 1.0), DVec3::new(-0.5, 0.8, 0.2));
+    let pixel = |p: DVec3| camera.project_to_pixel(p, &viewport).unwrap().truncate();
+    let sheet_of = |p: DVec3| projection.project(p).truncate();
+    let (pa, pb) = (pixel(a), pixel(b));
+    let (sa, sb) = (sheet_of(a), sheet_of(b));
+    // Same direction (pixel y runs down) and the same ratio for a third point.
+    let c = DVec3::new(0.9, 0.4, -0.6);
+    let k = (sb - sa).length() / (pb - pa).length();
+    let expected = sa + (pixel(c) - pa) * DVec2::new(k, -k);
+    assert!(
+        (sheet_of(c) - expected).length() < 1e-9 * k.max(1.0),
+        "{} vs {expected}",
+        sheet_of(c)
+    );
 }

@@ -21,6 +21,7 @@
 
 pub mod aabb;
 pub mod camera;
+pub mod central;
 pub mod error;
 pub mod frustum;
 pub mod parallel;
@@ -34,6 +35,7 @@ pub mod viewport;
 
 pub use aabb::{Aabb, DAabb, RayInterval};
 pub use camera::{Camera, Projection, look_at, look_at_chapter, look_at_or_fallback};
+pub use central::CentralProjection;
 pub use error::MathError;
 pub use frustum::{Containment, Frustum};
 pub use glam;

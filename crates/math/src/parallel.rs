@@ -33,17 +33,7 @@ impl ParallelProjection {
     /// An orthographic view looking along `direction` with `up` up on the sheet (as
     /// `look_at`: right = direction x up).
     pub fn orthographic(direction: DVec3, up: DVec3) -> Result<Self, MathError> {
-        let forward = direction
-            .try_normalize()
-            .ok_or(MathError::DegenerateDirection)?;
-        let right = forward
-            .cross(up)
-            .try_normalize()
-            .ok_or(MathError::UpParallelToView)?;
-        let sheet_up = right.cross(forward);
-        // Rows right, up, forward: the transpose of the matrix with those columns.
-        let rows = DMat3::from_cols(right, sheet_up, forward).transpose();
-        Self::from_matrix(DAffine3::from_mat3(rows))
+        Self::from_matrix(DAffine3::from_mat3(sheet_basis(direction, up)?))
     }
 
     /// An axonometric (orthographic) view from the front-right-top: the viewer at
@@ -133,6 +123,22 @@ impl ParallelProjection {
     pub fn projector(&self) -> DVec3 {
         self.world_from_view.transform_vector3(DVec3::Z).normalize()
     }
+}
+
+/// The rotation taking world directions to (right, up on the sheet, `direction`) for a view
+/// looking along `direction` with `up` up (right = direction x up, as `look_at`): its rows
+/// are those three unit vectors.
+pub(crate) fn sheet_basis(direction: DVec3, up: DVec3) -> Result<DMat3, MathError> {
+    let forward = direction
+        .try_normalize()
+        .ok_or(MathError::DegenerateDirection)?;
+    let right = forward
+        .cross(up)
+        .try_normalize()
+        .ok_or(MathError::UpParallelToView)?;
+    let sheet_up = right.cross(forward);
+    // Rows right, up, forward: the transpose of the matrix with those columns.
+    Ok(DMat3::from_cols(right, sheet_up, forward).transpose())
 }
 
 #[cfg(test)]

@@ -89,7 +89,7 @@ pub struct DrawingArgs {
     pub out: PathBuf,
     /// The views: `front,top,side` (the default: the three Risse, aligned), or any list of
     /// front, back, top, bottom, side (right), left, iso, dimetric, trimetric, cavalier,
-    /// cabinet, laid out in a row.
+    /// cabinet, perspective, laid out in a row.
     #[arg(long, value_name = "VIEWS", value_parser = parse_drawing_views)]
     pub views: Option<DrawingViews>,
     /// First-angle (ISO E, the default) or third-angle (ISO A) arrangement.
@@ -115,6 +115,21 @@ pub struct DrawingArgs {
     /// [[x, y], ...], "world": [[x, y, z], ...]}]` (sheet in mm).
     #[arg(long, value_name = "PIECES.json")]
     pub json: Option<PathBuf>,
+    /// The eye of perspective views (world); without it they look from the front-right-top
+    /// and frame the scene, like the editor's perspective pane.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3)]
+    pub eye: Option<DVec3>,
+    /// The point perspective views look at (with `--eye`; default: the scene's centre).
+    /// What lies in the plane through it is drawn at the sheet's scale.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, requires = "eye")]
+    pub target: Option<DVec3>,
+    /// Up on the sheet for perspective views (with `--eye`; default +Y).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, requires = "eye")]
+    pub up: Option<DVec3>,
+    /// What lies nearer the eye than this (along the view axis) is cut away (with `--eye`;
+    /// default a hundredth of the eye's distance from the target).
+    #[arg(long, value_name = "DISTANCE", value_parser = parse_positive, requires = "eye")]
+    pub near: Option<f64>,
 }
 
 /// The views `--views` lists, in order.
@@ -151,6 +166,14 @@ pub fn parse_crease(text: &str) -> Result<f64, String> {
     match text.trim().parse::<f64>() {
         Ok(v) if (0.0..=180.0).contains(&v) => Ok(v),
         _ => Err(format!("{text:?} is not an angle from 0 to 180 degrees")),
+    }
+}
+
+/// A positive, finite number.
+pub fn parse_positive(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("{text:?} is not a positive number")),
     }
 }
 

@@ -46,6 +46,7 @@ pub fn drawing(args: &DrawingArgs, out: &mut dyn Write, err: &mut dyn Write) -> 
         title: title.clone(),
         ..DrawingRequest::default()
     };
+    let camera = perspective_camera(args, &loaded.scene)?;
     let mut options = request.sheet_options();
     match &args.views {
         None => {}
@@ -59,6 +60,7 @@ pub fn drawing(args: &DrawingArgs, out: &mut dyn Write, err: &mut dyn Write) -> 
                     .map(|&v| match v {
                         DrawingView::Cavalier(_) => DrawingView::Cavalier(args.oblique_angle),
                         DrawingView::Cabinet(_) => DrawingView::Cabinet(args.oblique_angle),
+                        DrawingView::Perspective(_) => DrawingView::Perspective(camera),
                         other => other,
                     })
                     .collect(),
@@ -91,6 +93,42 @@ pub fn drawing(args: &DrawingArgs, out: &mut dyn Write, err: &mut dyn Write) -> 
         sheet.scale
     )?;
     Ok(())
+}
+
+/// The camera `--eye`, `--target`, `--up` and `--near` give perspective views; `None`
+/// without `--eye` (the views frame the scene). A usage error when no view is perspective
+/// or the camera is degenerate.
+fn perspective_camera(
+    args: &DrawingArgs,
+    scene: &riss_scene::Scene,
+) -> Result<Option<riss_math::CentralProjection>, Error> {
+    let Some(eye) = args.eye else {
+        return Ok(None);
+    };
+    let has_perspective = args.views.as_ref().is_some_and(|list| {
+        list.0
+            .iter()
+            .any(|v| matches!(v, DrawingView::Perspective(_)))
+    });
+    if !has_perspective {
+        return Err(Error::DrawingOption(
+            "--eye: no perspective view to look from (add --views perspective)".to_owned(),
+        ));
+    }
+    let bounds = scene.visible_world_aabb();
+    let target = args.target.unwrap_or(if bounds.is_empty() {
+        glam::DVec3::ZERO
+    } else {
+        bounds.center()
+    });
+    let near = args.near.unwrap_or(0.01 * (target - eye).length());
+    riss_math::CentralProjection::new(eye, target, args.up.unwrap_or(glam::DVec3::Y), near)
+        .map(Some)
+        .map_err(|e| {
+            Error::DrawingOption(format!(
+                "--eye {eye}, --target {target}, --near {near}: {e}"
+            ))
+        })
 }
 
 /// Whether the list is front, top and side (right or left) in any order: the aligned

@@ -6,7 +6,9 @@ use std::sync::mpsc::{Receiver, TryRecvError};
 
 use egui::{Color32, Pos2, Shape, Stroke, Vec2};
 use riss_drawing::{ProjectionMethod, Scale, Sheet};
-use riss_editor::files::{DRAWING_FORMATS, DrawingRequest, DrawingViews, write_drawing};
+use riss_editor::files::{
+    DRAWING_FORMATS, DrawingRequest, DrawingViews, perspective_drawing_camera, write_drawing,
+};
 use riss_editor::state::{EditorState, MessageLevel};
 use riss_scene::Scene;
 
@@ -48,6 +50,11 @@ impl DrawingDialog {
         suggested: &std::path::Path,
     ) -> bool {
         let mut open = true;
+        // Perspective drawings look through the perspective pane's camera as it is now.
+        self.request.perspective_camera = state
+            .panes
+            .iter()
+            .find_map(|pane| perspective_drawing_camera(&pane.view.camera));
         let mut export = false;
         egui::Window::new("Export drawing")
             .open(&mut open)

@@ -7,6 +7,7 @@ use riss_drawing::{
     DrawingOptions, DrawingView, ProjectionMethod, Scale, Sheet, SheetOptions, ViewSet, make_sheet,
     pieces_json, to_dxf, to_pdf, to_svg,
 };
+use riss_math::{Camera, CentralProjection, Projection};
 use riss_scene::Scene;
 use riss_scene::persist::{PersistError, atomic_write};
 
@@ -28,7 +29,7 @@ pub enum DrawingViews {
 
 impl DrawingViews {
     /// The choices of the export dialog, in its order.
-    pub const CHOICES: [DrawingViews; 12] = [
+    pub const CHOICES: [DrawingViews; 13] = [
         DrawingViews::ThreeViews,
         DrawingViews::One(DrawingView::Front),
         DrawingViews::One(DrawingView::Top),
@@ -41,6 +42,7 @@ impl DrawingViews {
         DrawingViews::One(DrawingView::Trimetric),
         DrawingViews::One(DrawingView::Cavalier(45.0)),
         DrawingViews::One(DrawingView::Cabinet(45.0)),
+        DrawingViews::One(DrawingView::Perspective(None)),
     ];
 
     /// The label of the choice.
@@ -71,6 +73,9 @@ pub struct DrawingRequest {
     pub oblique_angle: f64,
     /// The title block's name.
     pub title: String,
+    /// The camera of perspective views (the editor's perspective pane); `None` frames the
+    /// scene from the pane's default direction.
+    pub perspective_camera: Option<CentralProjection>,
 }
 
 impl Default for DrawingRequest {
@@ -84,6 +89,7 @@ impl Default for DrawingRequest {
             section: None,
             oblique_angle: 45.0,
             title: String::new(),
+            perspective_camera: None,
         }
     }
 }
@@ -99,6 +105,9 @@ impl DrawingRequest {
             }
             DrawingViews::One(DrawingView::Cabinet(_)) => {
                 ViewSet::Views(vec![DrawingView::Cabinet(angle)])
+            }
+            DrawingViews::One(DrawingView::Perspective(_)) => {
+                ViewSet::Views(vec![DrawingView::Perspective(self.perspective_camera)])
             }
             DrawingViews::One(view) => ViewSet::Views(vec![view]),
         };
@@ -119,6 +128,17 @@ impl DrawingRequest {
     pub fn sheet(&self, scene: &Scene) -> Sheet {
         make_sheet(scene, &self.sheet_options())
     }
+}
+
+/// The drawing camera of a perspective pane's camera: its eye, centre, up and near plane
+/// (the field of view does not matter: the drawing frames what it shows). `None` for an
+/// orthographic camera or one the drawing cannot use (near plane past the centre).
+pub fn perspective_drawing_camera(camera: &Camera) -> Option<CentralProjection> {
+    let Projection::Perspective { near, .. } = camera.projection else {
+        return None;
+    };
+    let focal = camera.eye.distance(camera.center);
+    CentralProjection::new(camera.eye, camera.center, camera.up, near.min(0.5 * focal)).ok()
 }
 
 /// Why a drawing was not written; nothing was.

@@ -15,7 +15,7 @@ pub mod source;
 
 pub use drawing::{
     DRAWING_FORMATS, DrawingError, DrawingRequest, DrawingViews, check_drawing_path, drawing_bytes,
-    suggested_drawing_path, write_drawing,
+    perspective_drawing_camera, suggested_drawing_path, write_drawing,
 };
 pub use load::{
     LoadFailure, LoadJob, LoadPoll, LoadProgress, LoadStage, LoadedDocument, MeshPrepare,

@@ -212,12 +212,13 @@ impl ViewKind {
             ViewKind::Back => DVec3::Z,
             ViewKind::Side => DVec3::NEG_X,
             ViewKind::OppositeSide => DVec3::X,
-            ViewKind::Perspective => -DVec3::new(1.0, 0.8, 1.3).normalize(),
+            ViewKind::Perspective => -riss_drawing::PERSPECTIVE_FROM.normalize(),
             // Oblique views look at the front plane; their projector is sheared.
             ViewKind::Cavalier | ViewKind::Cabinet => DVec3::NEG_Z,
             ViewKind::Isometric | ViewKind::Dimetric | ViewKind::Trimetric => self
                 .drawing_view()
-                .map_or(DVec3::NEG_Z, |v| v.projection().projector()),
+                .and_then(|v| v.parallel())
+                .map_or(DVec3::NEG_Z, |p| p.projector()),
         }
     }
 
