@@ -204,24 +204,34 @@ impl Occluders {
         let min = a.min(b);
         let max = a.max(b);
         let mut candidates = Vec::new();
+        // Only triangles reaching nearer than the segment's far end by more than the
+        // tolerance can hide any of it (a face never hides its own edges).
         self.tree.query(
             DVec3::new(min.x, min.y, f64::NEG_INFINITY),
-            DVec3::new(max.x, max.y, max.z),
+            DVec3::new(max.x, max.y, max.z - self.epsilon),
             |i| candidates.push(self.owner[i] as usize),
         );
         // A split triangle is found once per part it has there.
         candidates.sort_unstable();
         candidates.dedup();
-        // Boxes overlap loosely for slivers (a long thin triangle's box is mostly empty):
-        // keep the triangles whose shape comes within the tolerance of the segment.
+        // Where along the segment each candidate's shape (widened by twice the
+        // tolerance) lies: `hides` is false outside it, so each piece is tested only
+        // against the triangles over it, which a sweep keeps. Boxes overlap loosely
+        // (a fan of slivers all share one box's worth of space), shapes do not; a
+        // triangle whose shape misses the segment is no candidate.
         let (a2, d2) = (a.truncate(), (b - a).truncate());
-        candidates.retain(|&i| triangle_near_segment(&self.triangles[i], a2, d2, self.epsilon));
-        if candidates.is_empty() {
+        let mut spans: Vec<(f64, f64, usize)> = candidates
+            .iter()
+            .filter_map(|&i| {
+                span_in_triangle(&self.triangles[i], a2, d2, 2.0 * self.epsilon)
+                    .map(|(s0, s1)| (s0, s1, i))
+            })
+            .collect();
+        if spans.is_empty() {
             return vec![(0.0, 1.0, 0)];
         }
-        candidates.sort_unstable();
         let mut cuts = vec![0.0, 1.0];
-        for &i in &candidates {
+        for &(_, _, i) in &spans {
             let t = &self.triangles[i];
             for k in 0..3 {
                 let (u, v) = (t[k].truncate(), t[(k + 1) % 3].truncate());
@@ -240,18 +250,6 @@ impl Occluders {
         }
         cuts.sort_by(f64::total_cmp);
         cuts.dedup();
-        // Where along the segment each candidate's box (widened by the tolerance) lies,
-        // so that each piece is tested only against the triangles over it: a sweep keeps
-        // the active ones.
-        let mut spans: Vec<(f64, f64, usize)> = candidates
-            .iter()
-            .filter_map(|&i| {
-                let t = &self.triangles[i];
-                let lo = t[0].min(t[1]).min(t[2]).truncate() - self.epsilon;
-                let hi = t[0].max(t[1]).max(t[2]).truncate() + self.epsilon;
-                segment_in_box(a2, d2, lo, hi).map(|(s0, s1)| (s0, s1, i))
-            })
-            .collect();
         spans.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
         let mut next = 0;
         let mut active: Vec<(f64, usize)> = Vec::new();
@@ -369,62 +367,28 @@ fn slab_box(t: &[DVec3; 3], axis: usize, s0: f64, s1: f64) -> Option<[DVec3; 2]>
     (lo.x <= hi.x).then_some([lo, hi])
 }
 
-/// Whether a triangle's projection comes within `eps` of segment a + s d, s in [0, 1]: no
-/// separating axis among the segment's normal and direction and the triangle's edge
-/// normals.
-fn triangle_near_segment(t: &[DVec3; 3], a: DVec2, d: DVec2, eps: f64) -> bool {
+/// The parameters s in [0, 1] where a + s d lies in triangle `t`'s projection widened by
+/// `eps` (every inward edge distance at least -eps): one interval, as the widened
+/// triangle is convex, or `None`.
+fn span_in_triangle(t: &[DVec3; 3], a: DVec2, d: DVec2, eps: f64) -> Option<(f64, f64)> {
     let v = t.map(|p| p.truncate());
-    let b = a + d;
-    let mut axes = [
-        DVec2::new(-d.y, d.x),
-        d,
-        DVec2::ZERO,
-        DVec2::ZERO,
-        DVec2::ZERO,
-    ];
-    for k in 0..3 {
-        let e = v[(k + 1) % 3] - v[k];
-        axes[2 + k] = DVec2::new(-e.y, e.x);
-    }
-    for axis in axes {
-        let length = axis.length();
-        if length == 0.0 {
-            continue;
-        }
-        let n = axis / length;
-        let (t_lo, t_hi) = v
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                let x = n.dot(*p);
-                (lo.min(x), hi.max(x))
-            });
-        let (s_lo, s_hi) = {
-            let (x, y) = (n.dot(a), n.dot(b));
-            (x.min(y), x.max(y))
-        };
-        if t_hi < s_lo - eps || s_hi < t_lo - eps {
-            return false;
-        }
-    }
-    true
-}
-
-/// The parameters s in [0, 1] where a + s d lies in the box [lo, hi] (slab clipping).
-fn segment_in_box(a: DVec2, d: DVec2, lo: DVec2, hi: DVec2) -> Option<(f64, f64)> {
+    let sign = (v[1] - v[0]).perp_dot(v[2] - v[0]).signum();
     let (mut s0, mut s1) = (0.0f64, 1.0f64);
-    for k in 0..2 {
-        let (p, v, l, h) = (a[k], d[k], lo[k], hi[k]);
-        if v == 0.0 {
-            if p < l || p > h {
+    for k in 0..3 {
+        let (u, w) = (v[k], v[(k + 1) % 3]);
+        let e = w - u;
+        let length = e.length();
+        // Inward distance (plus eps) at s: at_start + slope * s, kept where >= 0.
+        let at_start = sign * e.perp_dot(a - u) / length + eps;
+        let slope = sign * e.perp_dot(d) / length;
+        if slope == 0.0 {
+            if !(at_start >= 0.0) {
                 return None;
             }
+        } else if slope > 0.0 {
+            s0 = s0.max(-at_start / slope);
         } else {
-            let (mut e0, mut e1) = ((l - p) / v, (h - p) / v);
-            if e0 > e1 {
-                std::mem::swap(&mut e0, &mut e1);
-            }
-            s0 = s0.max(e0);
-            s1 = s1.min(e1);
+            s1 = s1.min(-at_start / slope);
         }
     }
     (s0 <= s1).then_some((s0, s1))
