@@ -490,12 +490,7 @@ fn pick_agrees_with_brute_force_on_random_hierarchies() {
                     hit
                 ),
             }
-            let all: Vec<(NodeId, u32, f64)> = scene
-                .pick_all(&r, &PickOptions::default())
-                .iter()
-                .map(|h| (h.node, h.triangle, h.t))
-                .collect();
-            assert_eq!(all, reference);
+            assert_eq!(pick_all_of(&scene, &r), reference);
         }
     }
     assert!(hits_seen > 500, "the rays should mostly hit: {hits_seen}");
@@ -506,12 +501,25 @@ fn edits_keep_pick_and_reference_in_agreement() {
     let mut rng = Rng(0xFACE_FEED_0000_0042);
     let mut scene = random_scene(&mut rng);
     let ids: Vec<NodeId> = scene.nodes().map(|(id, _)| id).collect();
-    for step in 0..60 {
+    // Nudges refit the top level; far moves grow it past the limit and rebuild it, as
+    // reparenting, hiding and removing do.
+    for step in 0..120 {
         let id = ids[(rng.next() * ids.len() as f64) as usize];
-        if scene.node(id).is_none() {
+        let Some(node) = scene.node(id) else {
+            continue;
+        };
+        if step % 2 == 1 {
+            let mut t = *node.local_transform();
+            t.translation += if step % 10 == 9 {
+                rng.vec(-20.0, 20.0)
+            } else {
+                rng.vec(-0.05, 0.05)
+            };
+            scene.set_local_transform(id, t).unwrap();
+            check_after_edit(&scene, &mut rng);
             continue;
         }
-        match step % 4 {
+        match (step / 2) % 4 {
             0 => scene
                 .set_local_transform(id, Transform::from_translation(rng.vec(-3.0, 3.0)))
                 .unwrap(),
@@ -526,12 +534,34 @@ fn edits_keep_pick_and_reference_in_agreement() {
                 }
             }
         }
-        for _ in 0..20 {
-            let r =
-                Ray::through(rng.vec(-1.0, 1.0).normalize() * 25.0, rng.vec(-3.0, 3.0)).unwrap();
-            let reference = brute_force(&scene, &r);
-            let got = scene.pick(&r).map(|h| (h.node, h.triangle, h.t));
-            assert_eq!(got, reference.first().copied());
-        }
+        check_after_edit(&scene, &mut rng);
     }
+}
+
+/// Picks and pick_all against brute force, and the cached visible box against the union of
+/// the shown nodes' boxes.
+fn check_after_edit(scene: &Scene, rng: &mut Rng) {
+    for _ in 0..20 {
+        let r = Ray::through(rng.vec(-1.0, 1.0).normalize() * 25.0, rng.vec(-3.0, 3.0)).unwrap();
+        let reference = brute_force(scene, &r);
+        let got = scene.pick(&r).map(|h| (h.node, h.triangle, h.t));
+        assert_eq!(got, reference.first().copied());
+        assert_eq!(pick_all_of(scene, &r), reference);
+    }
+    let union = scene
+        .nodes()
+        .filter(|(_, n)| n.effectively_visible())
+        .fold(riss_math::DAabb::EMPTY, |b, (_, n)| {
+            b.union(&n.world_aabb())
+        });
+    assert_eq!(scene.visible_world_aabb(), union);
+}
+
+/// Every hit of `ray` as (node, triangle, t), nearest first.
+fn pick_all_of(scene: &Scene, ray: &Ray) -> Vec<(NodeId, u32, f64)> {
+    scene
+        .pick_all(ray, &PickOptions::default())
+        .iter()
+        .map(|h| (h.node, h.triangle, h.t))
+        .collect()
 }

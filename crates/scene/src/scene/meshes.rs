@@ -82,15 +82,16 @@ impl Scene {
             .ok_or(SceneError::NoSuchMesh(id.0))?;
         let result = edit(Arc::make_mut(mesh))?;
         let users = self.mesh_users(id);
+        let mut changed = Vec::new();
         for &user in &users {
-            self.recompute_world(user);
+            changed.extend(self.recompute_world(user));
         }
         for &user in &users {
             if let Some(p) = self.node(user).and_then(|n| n.parent) {
                 self.refresh_ancestors(p);
             }
         }
-        self.rebuild_top_level();
+        self.update_top_level(&changed);
         Ok(result)
     }
 

@@ -64,6 +64,9 @@ pub struct Node {
     effectively_visible: bool,
     world_aabb: DAabb,
     subtree_aabb: DAabb,
+    /// The subtree's box over its shown nodes only: what the scene's visible box is made
+    /// of, kept current with the subtree boxes.
+    visible_subtree_aabb: DAabb,
 }
 
 impl Node {
@@ -87,6 +90,7 @@ impl Node {
             effectively_visible: visible,
             world_aabb: DAabb::EMPTY,
             subtree_aabb: DAabb::EMPTY,
+            visible_subtree_aabb: DAabb::EMPTY,
         }
     }
 
@@ -178,9 +182,15 @@ pub struct SceneStats {
 /// coordinates relative to `origin` so that f32 keeps precision far from the world origin.
 #[derive(Default, Clone)]
 pub(crate) struct TopLevel {
+    /// The pickable nodes, in id order (primitive `i` of the BVH is `nodes[i]`).
     pub(crate) nodes: Vec<NodeId>,
     pub(crate) bvh: Option<CwBvh>,
     pub(crate) origin: DVec3,
+    /// The padding of the f32 boxes, fixed at the build so that refits match it.
+    pub(crate) padding: f64,
+    /// The BVH's summed child box area when it was built: a refit that grows it past
+    /// 1.25 times rebuilds instead.
+    pub(crate) built_area: f64,
 }
 
 /// Below this many pickable nodes, the top level is a plain list.
@@ -188,12 +198,26 @@ const TOP_LEVEL_BRUTE_FORCE: usize = 8;
 
 /// The scene: a node arena, shared meshes and the top-level BVH. Cloning is cheap for
 /// the geometry (meshes are shared), so a snapshot can go to a background thread.
-#[derive(Default, Clone)]
+#[derive(Clone)]
 pub struct Scene {
     nodes: Vec<Option<Node>>,
     roots: Vec<NodeId>,
     meshes: Vec<Arc<Mesh>>,
     pub(crate) top_level: TopLevel,
+    /// The union of the shown nodes' world boxes, kept current by every refresh.
+    visible_box: DAabb,
+}
+
+impl Default for Scene {
+    fn default() -> Self {
+        Self {
+            nodes: Vec::new(),
+            roots: Vec::new(),
+            meshes: Vec::new(),
+            top_level: TopLevel::default(),
+            visible_box: DAabb::EMPTY,
+        }
+    }
 }
 
 impl std::fmt::Debug for Scene {
@@ -428,9 +452,7 @@ impl Scene {
 
     /// The box of every effectively visible node, in world space (EMPTY for none).
     pub fn visible_world_aabb(&self) -> DAabb {
-        self.nodes()
-            .filter(|(_, n)| n.effectively_visible)
-            .fold(DAabb::EMPTY, |b, (_, n)| b.union(&n.world_aabb))
+        self.visible_box
     }
 
     /// Node, mesh, triangle and memory counts.

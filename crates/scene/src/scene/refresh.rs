@@ -6,21 +6,22 @@ use obvhs::aabb::Aabb as BvhAabb;
 use riss_math::DAabb;
 
 use super::{Node, NodeId, Scene, TOP_LEVEL_BRUTE_FORCE, TopLevel};
-use crate::bvh::build_cwbvh;
+use crate::bvh::{build_cwbvh, cwbvh_area, refit_cwbvh_nodes, stale_nodes};
 
 impl Scene {
     /// Recomputes world transforms, visibility and boxes of `id`'s subtree (parents
     /// first, iteratively), then the subtree boxes of its ancestors, then the top level.
     pub(super) fn refresh_subtree(&mut self, id: NodeId) {
-        self.recompute_world(id);
+        let changed = self.recompute_world(id);
         if let Some(parent) = self.node(id).and_then(|n| n.parent) {
             self.refresh_ancestors(parent);
         }
-        self.rebuild_top_level();
+        self.update_top_level(&changed);
     }
 
     /// Recomputes world data below (and including) `id`; no ancestors, no top level.
-    pub(super) fn recompute_world(&mut self, id: NodeId) {
+    /// Returns the nodes recomputed.
+    pub(super) fn recompute_world(&mut self, id: NodeId) -> Vec<NodeId> {
         let mut order = Vec::new();
         let mut stack = vec![id];
         while let Some(current) = stack.pop() {
@@ -46,18 +47,90 @@ impl Scene {
         for &current in order.iter().rev() {
             self.recompute_subtree_box(current);
         }
+        order
     }
 
     fn recompute_subtree_box(&mut self, id: NodeId) {
         let Some(node) = self.node(id) else { return };
-        let subtree = node
+        let own_visible = if node.effectively_visible {
+            node.world_aabb
+        } else {
+            DAabb::EMPTY
+        };
+        let (subtree, visible) = node
             .children
             .iter()
             .filter_map(|&c| self.node(c))
-            .fold(node.world_aabb, |b, c| b.union(&c.subtree_aabb));
+            .fold((node.world_aabb, own_visible), |(b, v), c| {
+                (b.union(&c.subtree_aabb), v.union(&c.visible_subtree_aabb))
+            });
         if let Some(node) = self.nodes[id.0 as usize].as_mut() {
             node.subtree_aabb = subtree;
+            node.visible_subtree_aabb = visible;
         }
+    }
+
+    /// The union of the roots' shown subtree boxes, cached as the scene's visible box.
+    fn recompute_visible_box(&mut self) {
+        self.visible_box = self
+            .roots
+            .iter()
+            .filter_map(|&r| self.node(r))
+            .fold(DAabb::EMPTY, |b, n| b.union(&n.visible_subtree_aabb));
+    }
+
+    /// Brings the top level up to date after the world data of `changed` moved: refits
+    /// the BVH over their new boxes when the set of pickable nodes is the same and the
+    /// refitted tree stays within 1.25 times the box area it was built with; rebuilds
+    /// otherwise. The visible box is refreshed either way.
+    pub(super) fn update_top_level(&mut self, changed: &[NodeId]) {
+        if !self.refit_top_level(changed) {
+            self.rebuild_top_level();
+        } else {
+            self.recompute_visible_box();
+        }
+    }
+
+    /// The refit of [`Scene::update_top_level`]; `false` when a rebuild is needed.
+    fn refit_top_level(&mut self, changed: &[NodeId]) -> bool {
+        let top = &self.top_level;
+        let Some(bvh) = &top.bvh else {
+            return false;
+        };
+        // The BVH's primitives are the pickable nodes in id order.
+        let mut primitives = Vec::with_capacity(changed.len());
+        for &id in changed {
+            let Some(node) = self.node(id) else {
+                return false;
+            };
+            match (top.nodes.binary_search(&id), self.is_pickable(node)) {
+                (Ok(index), true) => primitives.push(index as u32),
+                (Err(_), false) => {}
+                // A node became pickable or stopped being so.
+                _ => return false,
+            }
+        }
+        if primitives.is_empty() {
+            return true;
+        }
+        primitives.sort_unstable();
+        let stale = stale_nodes(bvh, |p| primitives.binary_search(&p).is_ok());
+        let (origin, padding) = (top.origin, top.padding);
+        let mut bvh = bvh.clone();
+        let boxes = |p: u32| self.top_level_box(top.nodes[p as usize], origin, padding);
+        if !refit_cwbvh_nodes(&mut bvh, &stale, boxes) || cwbvh_area(&bvh) > 1.25 * top.built_area {
+            return false;
+        }
+        self.top_level.bvh = Some(bvh);
+        true
+    }
+
+    /// A pickable node's f32 box for the top-level BVH: relative to `origin`, padded.
+    fn top_level_box(&self, id: NodeId, origin: DVec3, padding: f64) -> BvhAabb {
+        let b = self.nodes[id.0 as usize].as_ref().expect("live").world_aabb;
+        let relative =
+            DAabb::new(b.min - origin - padding, b.max - origin + padding).as_aabb_conservative();
+        BvhAabb::new(Vec3A::from(relative.min), Vec3A::from(relative.max))
     }
 
     pub(super) fn refresh_ancestors(&mut self, from: NodeId) {
@@ -66,6 +139,13 @@ impl Scene {
             self.recompute_subtree_box(c);
             current = self.node(c).and_then(|n| n.parent);
         }
+    }
+
+    /// Recomputes every node's world data and rebuilds the top-level BVH from scratch:
+    /// what a refresh after bulk construction does (edits keep these current by
+    /// themselves, refitting where they can).
+    pub fn rebuild_world_data(&mut self) {
+        self.refresh_all();
     }
 
     /// Recomputes everything (after bulk construction).
@@ -87,8 +167,10 @@ impl Scene {
             && !node.world_aabb.is_empty()
     }
 
-    /// Rebuilds the top-level BVH over the world boxes of pickable nodes.
+    /// Rebuilds the top-level BVH over the world boxes of pickable nodes, and the visible
+    /// box.
     pub(super) fn rebuild_top_level(&mut self) {
+        self.recompute_visible_box();
         let nodes: Vec<NodeId> = self
             .nodes()
             .filter(|(_, n)| self.is_pickable(n))
@@ -102,28 +184,32 @@ impl Scene {
         } else {
             bounds.center()
         };
+        // Pad each f32 box by a small fraction of the scene's size: the f32 ray and the
+        // quantised CwBvh boxes round, and the exact test happens per node in f64 anyway.
+        let padding = (bounds.size().max_element() * 1e-5).max(1e-6);
         if nodes.len() <= TOP_LEVEL_BRUTE_FORCE {
             self.top_level = TopLevel {
                 nodes,
                 bvh: None,
                 origin,
+                padding,
+                built_area: 0.0,
             };
             return;
         }
-        // Pad each f32 box by a small fraction of the scene's size: the f32 ray and the
-        // quantised CwBvh boxes round, and the exact test happens per node in f64 anyway.
-        let padding = (bounds.size().max_element() * 1e-5).max(1e-6);
         let boxes: Vec<BvhAabb> = nodes
             .iter()
-            .map(|&id| {
-                let b = self.nodes[id.0 as usize].as_ref().expect("live").world_aabb;
-                let relative = DAabb::new(b.min - origin - padding, b.max - origin + padding)
-                    .as_aabb_conservative();
-                BvhAabb::new(Vec3A::from(relative.min), Vec3A::from(relative.max))
-            })
+            .map(|&id| self.top_level_box(id, origin, padding))
             .collect();
         let bvh = build_cwbvh(&boxes, 1);
-        self.top_level = TopLevel { nodes, bvh, origin };
+        let built_area = bvh.as_ref().map_or(0.0, cwbvh_area);
+        self.top_level = TopLevel {
+            nodes,
+            bvh,
+            origin,
+            padding,
+            built_area,
+        };
     }
 }
 
