@@ -15,7 +15,9 @@
 //! ever adds time) and prints a table with time per ray and the ratios the targets are
 //! stated in. Diagnostic rows (summary only) split riss's cost: obvhs's traversal with
 //! riss's f64 watertight test, obvhs with more reinsertion (riss's former setting), obvhs
-//! with pre-splitting.
+//! with pre-splitting. The ratios, with the mesh each belongs to, its target and whether
+//! it is met, are also written to `target/bench/pick-summary.json` (under
+//! `CARGO_TARGET_DIR` when set) for scripts.
 //!
 //! Run: `cargo bench -p riss-scene` (or `--bench pick`). `RISS_BENCH_ONLY=bunny,sphere` limits
 //! the meshes (names: sphere, cylinders, hierarchy, bunny); `RISS_BUNNY=PATH` points at the
@@ -681,9 +683,9 @@ fn print_summary(reports: &[MeshReport]) {
         let riss = r.time("riss");
         if let Some(x) = ratio(riss, r.time("obvhs")) {
             println!(
-                "   {:<10} riss/obvhs  {x:.3} <= 1.15: {}",
+                "   {:<10} riss/obvhs  {x:.3} <= 1.05: {}",
                 r.name,
-                verdict(x <= 1.15)
+                verdict(x <= 1.05)
             );
         }
         if let Some(x) = ratio(riss, r.time("parry3d")) {
@@ -712,13 +714,85 @@ fn print_summary(reports: &[MeshReport]) {
         for h in ["riss-hier-shared", "riss-hier-unshared"] {
             if let Some(x) = ratio(r.time(h), riss) {
                 println!(
-                    "   {:<10} {h}/flattened {x:.2} <= 2: {}",
+                    "   {:<10} {h}/flattened {x:.2} <= 1.15: {}",
                     r.name,
-                    verdict(x <= 2.0)
+                    verdict(x <= 1.15)
                 );
             }
         }
     }
+}
+
+/// The ratios of the summary with the mesh each belongs to and its target, for scripts:
+/// `target/bench/pick-summary.json` (under `CARGO_TARGET_DIR` when set).
+fn write_summary_json(reports: &[MeshReport]) -> std::io::Result<PathBuf> {
+    use serde_json::{Value, json};
+    let target = |value: Option<f64>, limit: f64, at_most: bool| -> Value {
+        match value {
+            None => Value::Null,
+            Some(v) => json!({
+                "value": v,
+                "target": limit,
+                "comparison": if at_most { "at most" } else { "at least" },
+                "met": if at_most { v <= limit } else { v >= limit },
+            }),
+        }
+    };
+    let meshes: Vec<Value> = reports
+        .iter()
+        .map(|r| {
+            let riss = r.time("riss");
+            let times: serde_json::Map<String, Value> = r
+                .times
+                .iter()
+                .map(|(name, t)| {
+                    (
+                        (*name).to_owned(),
+                        json!({ "us_per_ray": t.min * 1e6, "median_us_per_ray": t.median * 1e6 }),
+                    )
+                })
+                .collect();
+            let flattened = r.name == "hierarchy";
+            json!({
+                "mesh": r.name,
+                "triangles": r.triangles,
+                "times": times,
+                "ratios": {
+                    "riss_over_obvhs": target(ratio(riss, r.time("obvhs")), 1.05, true),
+                    "riss_over_parry3d": target(ratio(riss, r.time("parry3d")), 1.0, true),
+                    // The target for the chapter loop is on the sliver cylinders.
+                    "chapter_over_riss": if r.name == "cylinders" {
+                        target(ratio(r.time("chapter"), riss), 10_000.0, false)
+                    } else {
+                        ratio(r.time("chapter"), riss).map_or(Value::Null, |v| json!({ "value": v }))
+                    },
+                    "hierarchy_unshared_over_flattened": if flattened {
+                        target(ratio(r.time("riss-hier-unshared"), riss), 1.15, true)
+                    } else {
+                        Value::Null
+                    },
+                    "hierarchy_shared_over_flattened": if flattened {
+                        target(ratio(r.time("riss-hier-shared"), riss), 1.15, true)
+                    } else {
+                        Value::Null
+                    },
+                },
+            })
+        })
+        .collect();
+    let dir = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target"))
+        .join("bench");
+    std::fs::create_dir_all(&dir)?;
+    let path = dir.join("pick-summary.json");
+    let text = serde_json::to_string_pretty(&json!({ "rays": RAYS, "meshes": meshes }))
+        .map_err(std::io::Error::other)?;
+    // Written beside and renamed, so a reader never sees half a file.
+    let partial = dir.join("pick-summary.json.partial");
+    std::fs::write(&partial, text)?;
+    std::fs::rename(&partial, &path)?;
+    Ok(path)
 }
 
 fn main() {
@@ -780,5 +854,9 @@ fn main() {
         }
     }
     print_summary(&reports);
+    match write_summary_json(&reports) {
+        Ok(path) => println!("\nsummary written to {}", path.display()),
+        Err(e) => println!("\nnote: the summary JSON was not written: {e}"),
+    }
     criterion.final_summary();
 }
