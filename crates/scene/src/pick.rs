@@ -268,13 +268,16 @@ impl Scene {
         let Some((mesh, local_from_world)) = self.node_mesh(node) else {
             return;
         };
-        // Cheap rejection in world space first.
-        match node.world_aabb().intersect_ray(ray, t_max) {
-            Some(range) if range.t_exit >= t_min => {}
-            _ => return,
-        }
-        let Ok((local_ray, scale)) = ray.transformed(&local_from_world) else {
-            return;
+        // No world-box test here: the top level's box (or, for a handful of nodes, the
+        // mesh's own box test that follows) rejects as cheaply. A node placed at the
+        // identity keeps the ray as it is (no transform, no re-normalisation).
+        let (local_ray, scale) = if local_from_world == glam::DAffine3::IDENTITY {
+            (*ray, 1.0)
+        } else {
+            match ray.transformed(&local_from_world) {
+                Ok(moved) => moved,
+                Err(_) => return,
+            }
         };
         mesh.raycast(&local_ray, t_min * scale, t_max * scale, |triangle, hit| {
             let t = hit.t / scale;
