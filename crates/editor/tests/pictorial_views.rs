@@ -2,20 +2,15 @@
 //! cavalier and cabinet panes show what the drawing shows, and picking, snapping and the
 //! inspector work in them, an oblique pane's pick ray running along its projector.
 
+mod support;
+
 use glam::{DVec2, DVec3};
 use riss_editor::EditorState;
-use riss_editor::files::{SceneSource, load_scene};
 use riss_editor::state::Modifiers;
 use riss_editor::views::ViewKind;
 
 fn editor() -> EditorState {
-    let scene = load_scene(&SceneSource::Default).unwrap().scene;
-    let mut s = EditorState::new(scene);
-    for pane in 0..4 {
-        s.set_pane_size(pane, DVec2::new(800.0, 600.0));
-    }
-    s.snapping.enabled = false;
-    s
+    support::editor_on_default_scene()
 }
 
 #[test]

@@ -5,6 +5,8 @@
 //! with a loop over every triangle; every operation undoes and redoes exactly and saves
 //! and loads back.
 
+mod support;
+
 use glam::{DVec2, DVec3, Vec3};
 use riss_editor::EditorState;
 use riss_editor::files::{SceneSource, load_scene};
@@ -68,13 +70,7 @@ fn picks_agree(scene: &Scene) {
 }
 
 fn editor() -> EditorState {
-    let scene = load_scene(&SceneSource::Default).unwrap().scene;
-    let mut s = EditorState::new(scene);
-    for pane in 0..4 {
-        s.set_pane_size(pane, DVec2::new(800.0, 600.0));
-    }
-    s.snapping.enabled = false;
-    s
+    support::editor_on_default_scene()
 }
 
 fn enter_triangles(s: &mut EditorState, path: &str) -> NodeId {

@@ -115,14 +115,18 @@ impl Scene {
         }
         primitives.sort_unstable();
         let stale = stale_nodes(bvh, |p| primitives.binary_search(&p).is_ok());
-        let (origin, padding) = (top.origin, top.padding);
-        let mut bvh = bvh.clone();
-        let boxes = |p: u32| self.top_level_box(top.nodes[p as usize], origin, padding);
-        if !refit_cwbvh_nodes(&mut bvh, &stale, boxes) || cwbvh_area(&bvh) > 1.25 * top.built_area {
+        // Refitted in place: a refit that fails or grows the tree too much is followed by
+        // a rebuild, which replaces it.
+        let (origin, padding, built_area) = (top.origin, top.padding, top.built_area);
+        let Some(mut bvh) = self.top_level.bvh.take() else {
             return false;
-        }
+        };
+        let nodes = &self.top_level.nodes;
+        let boxes = |p: u32| self.top_level_box(nodes[p as usize], origin, padding);
+        let kept =
+            refit_cwbvh_nodes(&mut bvh, &stale, boxes) && cwbvh_area(&bvh) <= 1.25 * built_area;
         self.top_level.bvh = Some(bvh);
-        true
+        kept
     }
 
     /// A pickable node's f32 box for the top-level BVH: relative to `origin`, padded.
