@@ -6,8 +6,18 @@
 //!   settings riss uses, traversed with `ray_traverse` and obvhs's f32 `Triangle::intersect`;
 //! - parry3d's `TriMesh` ray cast (`cast_local_ray_and_get_normal`, solid = false: the
 //!   surface hit with its triangle, as riss reports it);
+//! - tinybvh (tinybvh-rs): its binned SAH build, leaves split to 4 triangles, converted to
+//!   the 8-wide BVH8_CPU layout and traversed with its AVX2 `Intersect`. The C++ side is
+//!   always built with `-march=native`; the Rust side exposes that traversal only when
+//!   built with AVX2, so the row needs `RUSTFLAGS="-C target-cpu=native"` (without it the
+//!   summary says it was not measured);
 //! - the lecture's method: every triangle tested with `riss_math::ray_triangle_chapter`
 //!   (plane + barycentric), on only the first 20 rays because it is slow.
+//!
+//! Each mesh is measured on random rays (from a sphere around the mesh to points in its
+//! box) and, except the cylinders, again on a pane full of coherent pick rays (a 100 x 100
+//! perspective camera looking at the mesh; rows named `MESH-pane`), without the chapter
+//! loop and the diagnostic rows.
 //!
 //! Criterion measures each method on each mesh; afterwards the benchmark times the same
 //! rays again with its own loop (short chunks of rays, each run by every method in turn a
@@ -19,7 +29,8 @@
 //! it is met, are also written to `target/bench/pick-summary.json` (under
 //! `CARGO_TARGET_DIR` when set) for scripts.
 //!
-//! Run: `cargo bench -p riss-scene` (or `--bench pick`). `RISS_BENCH_ONLY=bunny,sphere` limits
+//! Run: `RUSTFLAGS="-C target-cpu=native" cargo bench -p riss-scene --bench pick` (the
+//! tinybvh row needs the flag; everything else runs without it). `RISS_BENCH_ONLY=bunny,sphere` limits
 //! the meshes (names: sphere, cylinders, hierarchy, bunny); `RISS_BUNNY=PATH` points at the
 //! bunny elsewhere; `RISS_BENCH_DIAGONAL_EVERY=N` makes every N-th cylinder diagonal (3 by
 //! default, 0 for none); `-- 'nothing^'` (a filter no criterion benchmark matches) runs
@@ -31,7 +42,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use common::{
-    TriMesh, bumpy_sphere, flatten, hierarchy_scene, random_rays, read_obj_minimal,
+    TriMesh, bumpy_sphere, flatten, hierarchy_scene, pane_rays, random_rays, read_obj_minimal,
     single_node_scene, thin_cylinders,
 };
 use criterion::{Criterion, SamplingMode, Throughput};
@@ -64,17 +75,68 @@ const CHUNK: usize = 500;
 const REPS: usize = 4;
 const CHAPTER_REPS: usize = 3;
 
-/// One ray in the three forms the libraries take.
+/// Pane size (pixels on each side) of the coherent ray set: RAYS rays.
+const PANE_SIDE: usize = 100;
+
+/// One ray in the four forms the libraries take.
 struct Rays {
+    /// `"random"` or `"pane"` (coherent rays of a camera).
+    kind: &'static str,
     riss: Vec<Ray>,
     obvhs: Vec<BvhRay>,
     parry: Vec<parry3d::query::Ray>,
+    tinybvh: Vec<RoomyRay>,
+}
+
+/// A tinybvh ray with room behind it. tinybvh-rs 0.1.0-beta.3 declares `Ray` as 64 bytes,
+/// but the tinybvh 1.6.8 it bundles has a 128-byte `Ray` (64-byte aligned, with 64 bytes
+/// of user data in its hit record): its `Ray::new`, which returns the C++ struct by
+/// value, overwrites the caller's stack (the bench crashed). So rays are made here, the
+/// way tinybvh's constructor makes them (unit direction, "safe" reciprocal, mask 0xFFFF,
+/// t = 1e30), and every ray handed to C++ has the 128 bytes it expects.
+#[repr(C, align(64))]
+#[derive(Clone, Copy)]
+struct RoomyRay {
+    ray: tinybvh_rs::Ray,
+    room: [u8; 64],
+}
+
+impl RoomyRay {
+    fn new(origin: DVec3, direction: DVec3) -> Self {
+        let d = direction.normalize().as_vec3().to_array();
+        let reciprocal = |x: f32| {
+            if x.abs() > 1e-12 {
+                1.0 / x
+            } else if x >= 0.0 {
+                tinybvh_rs::INFINITE
+            } else {
+                -tinybvh_rs::INFINITE
+            }
+        };
+        Self {
+            ray: tinybvh_rs::Ray {
+                origin: origin.as_vec3().to_array(),
+                padding_0: 0xFFFF,
+                dir: d,
+                padding_1: 0,
+                r_d: d.map(reciprocal),
+                padding_2: 0,
+                hit: tinybvh_rs::Intersection {
+                    t: tinybvh_rs::INFINITE,
+                    ..Default::default()
+                },
+            },
+            room: [0; 64],
+        }
+    }
 }
 
 impl Rays {
-    fn new(rays: &[(DVec3, DVec3)]) -> Self {
+    fn new(kind: &'static str, rays: &[(DVec3, DVec3)]) -> Self {
         let f = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32];
         Self {
+            kind,
+            tinybvh: rays.iter().map(|&(o, d)| RoomyRay::new(o, d)).collect(),
             riss: rays
                 .iter()
                 .map(|&(o, d)| Ray::new(o, d).expect("finite ray"))
@@ -175,6 +237,60 @@ impl ObvhsMesh {
             }
         });
         best.is_finite().then_some(best)
+    }
+}
+
+/// tinybvh's BVH8_CPU over the mesh's triangles (it keeps its own copy of them): the
+/// fastest CPU traversal the speed issue names as a peer.
+#[cfg(target_feature = "avx2")]
+struct TinyBvh {
+    bvh: tinybvh_rs::bvh8_cpu::BVH,
+}
+
+#[cfg(target_feature = "avx2")]
+impl TinyBvh {
+    /// tinybvh's default build (binned SAH), leaves split to at most 4 triangles as
+    /// BVH8_CPU requires, then the conversion through its 8-wide MBVH.
+    fn build(mesh: &TriMesh, notes: &mut Vec<String>) -> Option<Self> {
+        timed("tinybvh BVH8_CPU", notes, || {
+            let vertices: Vec<[f32; 4]> = mesh
+                .triangles()
+                .flat_map(|corners| corners.map(|v| [v.x, v.y, v.z, 0.0]))
+                .collect();
+            let mut wald = tinybvh_rs::bvh::BVH::new(vertices.as_slice().into()).ok()?;
+            wald.split_leaves(4);
+            let wide = tinybvh_rs::mbvh::BVH::new(&wald);
+            let bvh = tinybvh_rs::bvh8_cpu::BVH::new(&wide).ok()?;
+            Some(Self { bvh })
+        })
+    }
+
+    fn pick(&self, ray: &RoomyRay) -> Option<f64> {
+        use tinybvh_rs::Intersector;
+        let mut ray = *ray;
+        self.bvh.intersect(&mut ray.ray);
+        (ray.ray.hit.t < tinybvh_rs::INFINITE).then_some(f64::from(ray.ray.hit.t))
+    }
+}
+
+/// Without AVX2 in the Rust build, tinybvh-rs does not expose BVH8_CPU's traversal: the
+/// peer is not measured, and the summary says why.
+#[cfg(not(target_feature = "avx2"))]
+enum TinyBvh {}
+
+#[cfg(not(target_feature = "avx2"))]
+impl TinyBvh {
+    fn build(_mesh: &TriMesh, notes: &mut Vec<String>) -> Option<Self> {
+        notes.push(
+            "tinybvh: not measured (its BVH8_CPU traversal needs AVX2 on the Rust side: \
+             RUSTFLAGS=\"-C target-cpu=native\")"
+                .to_string(),
+        );
+        None
+    }
+
+    fn pick(&self, _ray: &RoomyRay) -> Option<f64> {
+        match *self {}
     }
 }
 
@@ -317,6 +433,11 @@ fn disagreements(a: &Method<'_>, b: &Method<'_>, count: usize, tolerance: f64) -
 
 /// The figures of one mesh for the summary.
 struct MeshReport {
+    /// The mesh (`sphere`, `cylinders`, `hierarchy`, `bunny`).
+    mesh: &'static str,
+    /// The ray set: `random` or `pane`.
+    rays: &'static str,
+    /// The row name: the mesh, with `-pane` for the coherent rays.
     name: String,
     triangles: usize,
     /// (method name, seconds per ray).
@@ -337,13 +458,19 @@ impl MeshReport {
 /// rays), then the summary loop over the methods and the diagnostic rows together.
 fn bench_mesh(
     criterion: &mut Criterion,
-    name: &str,
+    mesh: &'static str,
+    rays_kind: &'static str,
     triangles: usize,
     methods: &[Method<'_>],
     diagnostics: &[Method<'_>],
     notes: Vec<String>,
     criterion_rays: usize,
 ) -> MeshReport {
+    let name = if rays_kind == "random" {
+        mesh.to_string()
+    } else {
+        format!("{mesh}-{rays_kind}")
+    };
     let mut group = criterion.benchmark_group(format!("pick/{name}"));
     for method in methods {
         // The every-triangle loop gets only a few rays in criterion (the summary has 20).
@@ -369,7 +496,9 @@ fn bench_mesh(
         .zip(times_per_ray(&all, REPS, CHAPTER_REPS))
         .collect();
     MeshReport {
-        name: name.to_string(),
+        mesh,
+        rays: rays_kind,
+        name,
         triangles,
         times,
         notes,
@@ -386,57 +515,110 @@ fn timed<T>(what: &str, notes: &mut Vec<String>, f: impl FnOnce() -> T) -> T {
     value
 }
 
-/// The standard comparison on one mesh: riss in one node, obvhs, parry, chapter.
+/// The peers every ray set runs on one mesh: riss (`scene`), obvhs, parry3d and, when
+/// built, tinybvh; riss first (the agreement check compares every other row with it).
+fn peer_methods<'a>(
+    scene: &'a Scene,
+    obvhs: &'a ObvhsMesh,
+    parry: &'a parry3d::shape::TriMesh,
+    tiny: Option<&'a TinyBvh>,
+    rays: &'a Rays,
+) -> Vec<Method<'a>> {
+    let mut methods = vec![
+        Method {
+            name: "riss",
+            rays: RAYS,
+            pick: Box::new(move |i| riss_pick(scene, &rays.riss[i])),
+        },
+        Method {
+            name: "obvhs",
+            rays: RAYS,
+            pick: Box::new(move |i| obvhs.pick(&rays.obvhs[i])),
+        },
+        Method {
+            name: "parry3d",
+            rays: RAYS,
+            pick: Box::new(move |i| parry_pick(parry, &rays.parry[i])),
+        },
+    ];
+    if let Some(tiny) = tiny {
+        methods.push(Method {
+            name: "tinybvh",
+            rays: RAYS,
+            pick: Box::new(move |i| tiny.pick(&rays.tinybvh[i])),
+        });
+    }
+    methods
+}
+
+/// The ray sets of a mesh: random rays, and with `pane` also a camera's coherent rays.
+fn ray_sets(mesh: &TriMesh, seed: u64, pane: bool) -> Vec<Rays> {
+    let (min, max) = mesh.bounds();
+    let mut sets = vec![Rays::new("random", &random_rays(min, max, RAYS, seed))];
+    if pane {
+        let from = DVec3::new(1.0, -0.8, 0.6);
+        sets.push(Rays::new(
+            "pane",
+            &pane_rays(min, max, from, PANE_SIDE, PANE_SIDE),
+        ));
+    }
+    sets
+}
+
+/// The standard comparison on one mesh: riss in one node, obvhs, parry, tinybvh and the
+/// chapter loop on random rays (with the diagnostic rows), then with `pane` the peers
+/// again on coherent rays.
+#[allow(clippy::too_many_arguments)]
 fn bench_single(
     criterion: &mut Criterion,
-    name: &str,
+    name: &'static str,
     mesh: &TriMesh,
     seed: u64,
     pre_split: bool,
     criterion_rays: usize,
-) -> MeshReport {
+    pane: bool,
+) -> Vec<MeshReport> {
     let mut notes = Vec::new();
     let scene = timed("riss scene (BVH)", &mut notes, || {
         single_node_scene(name, mesh)
     });
     let obvhs = timed("obvhs CwBvh", &mut notes, || ObvhsMesh::new(mesh));
     let parry = timed("parry3d TriMesh", &mut notes, || parry_mesh(mesh));
+    let tiny = TinyBvh::build(mesh, &mut notes);
     let (min, max) = mesh.bounds();
-    let rays = Rays::new(&random_rays(min, max, RAYS, seed));
-    let methods = [
-        Method {
-            name: "riss",
-            rays: RAYS,
-            pick: Box::new(|i| riss_pick(&scene, &rays.riss[i])),
-        },
-        Method {
-            name: "obvhs",
-            rays: RAYS,
-            pick: Box::new(|i| obvhs.pick(&rays.obvhs[i])),
-        },
-        Method {
-            name: "parry3d",
-            rays: RAYS,
-            pick: Box::new(|i| parry_pick(&parry, &rays.parry[i])),
-        },
-        Method {
-            name: "chapter",
-            rays: CHAPTER_RAYS,
-            pick: Box::new(|i| chapter_pick(mesh, &rays.riss[i])),
-        },
-    ];
-    check_agreement(&methods, &mut notes, (max - min).length());
-    let variants = build_variants(&obvhs, &rays, mesh, pre_split, &mut notes);
-    let diagnostics = diagnostic_methods(&obvhs, &variants, &rays, mesh);
-    bench_mesh(
-        criterion,
-        name,
-        mesh.triangle_count(),
-        &methods,
-        &diagnostics,
-        notes,
-        criterion_rays,
-    )
+    let mut reports = Vec::new();
+    for rays in ray_sets(mesh, seed, pane) {
+        let mut notes = if rays.kind == "random" {
+            std::mem::take(&mut notes)
+        } else {
+            Vec::new()
+        };
+        let mut methods = peer_methods(&scene, &obvhs, &parry, tiny.as_ref(), &rays);
+        // Declared before the rows that borrow them.
+        let variants;
+        let mut diagnostics = Vec::new();
+        if rays.kind == "random" {
+            methods.push(Method {
+                name: "chapter",
+                rays: CHAPTER_RAYS,
+                pick: Box::new(|i| chapter_pick(mesh, &rays.riss[i])),
+            });
+            variants = build_variants(&obvhs, &rays, mesh, pre_split, &mut notes);
+            diagnostics = diagnostic_methods(&obvhs, &variants, &rays, mesh);
+        }
+        check_agreement(&methods, &mut notes, (max - min).length());
+        reports.push(bench_mesh(
+            criterion,
+            name,
+            rays.kind,
+            mesh.triangle_count(),
+            &methods,
+            &diagnostics,
+            notes,
+            criterion_rays,
+        ));
+    }
+    reports
 }
 
 /// BVH variants for the summary-only rows: obvhs with more reinsertion (0.25, riss's
@@ -519,8 +701,9 @@ fn check_agreement(methods: &[Method<'_>], notes: &mut Vec<String>, size: f64) {
 }
 
 /// The hierarchy: riss on 10k nodes (shared meshes and not), riss on the same triangles
-/// flattened into one node, and the peers on the flattened mesh.
-fn bench_hierarchy(criterion: &mut Criterion, seed: u64) -> MeshReport {
+/// flattened into one node, and the peers on the flattened mesh; on random rays (with the
+/// chapter loop and the diagnostic rows) and on a pane's coherent rays.
+fn bench_hierarchy(criterion: &mut Criterion, seed: u64) -> Vec<MeshReport> {
     let mut notes = Vec::new();
     let shared = timed("riss hierarchy, 16 shared meshes", &mut notes, || {
         hierarchy_scene(true, 7)
@@ -538,6 +721,7 @@ fn bench_hierarchy(criterion: &mut Criterion, seed: u64) -> MeshReport {
     let parry = timed("parry3d TriMesh (flattened)", &mut notes, || {
         parry_mesh(&flat)
     });
+    let tiny = TinyBvh::build(&flat, &mut notes);
     let stats = shared.stats();
     notes.push(format!(
         "nodes {}, meshes {} / {}, triangles {}",
@@ -547,51 +731,57 @@ fn bench_hierarchy(criterion: &mut Criterion, seed: u64) -> MeshReport {
         stats.instanced_triangles
     ));
     let (min, max) = flat.bounds();
-    let rays = Rays::new(&random_rays(min, max, RAYS, seed));
-    let methods = [
-        Method {
-            name: "riss-hier-shared",
-            rays: RAYS,
-            pick: Box::new(|i| riss_pick(&shared, &rays.riss[i])),
-        },
-        Method {
-            name: "riss-hier-unshared",
-            rays: RAYS,
-            pick: Box::new(|i| riss_pick(&unshared, &rays.riss[i])),
-        },
-        Method {
-            name: "riss",
-            rays: RAYS,
-            pick: Box::new(|i| riss_pick(&flat_scene, &rays.riss[i])),
-        },
-        Method {
-            name: "obvhs",
-            rays: RAYS,
-            pick: Box::new(|i| obvhs.pick(&rays.obvhs[i])),
-        },
-        Method {
-            name: "parry3d",
-            rays: RAYS,
-            pick: Box::new(|i| parry_pick(&parry, &rays.parry[i])),
-        },
-        Method {
-            name: "chapter",
-            rays: CHAPTER_RAYS,
-            pick: Box::new(|i| chapter_pick(&flat, &rays.riss[i])),
-        },
-    ];
-    check_agreement(&methods, &mut notes, (max - min).length());
-    let variants = build_variants(&obvhs, &rays, &flat, false, &mut notes);
-    let diagnostics = diagnostic_methods(&obvhs, &variants, &rays, &flat);
-    bench_mesh(
-        criterion,
-        "hierarchy",
-        flat.triangle_count(),
-        &methods,
-        &diagnostics,
-        notes,
-        RAYS,
-    )
+    let mut reports = Vec::new();
+    for rays in ray_sets(&flat, seed, true) {
+        let mut notes = if rays.kind == "random" {
+            std::mem::take(&mut notes)
+        } else {
+            Vec::new()
+        };
+        let mut methods = vec![
+            Method {
+                name: "riss-hier-shared",
+                rays: RAYS,
+                pick: Box::new(|i| riss_pick(&shared, &rays.riss[i])),
+            },
+            Method {
+                name: "riss-hier-unshared",
+                rays: RAYS,
+                pick: Box::new(|i| riss_pick(&unshared, &rays.riss[i])),
+            },
+        ];
+        methods.extend(peer_methods(
+            &flat_scene,
+            &obvhs,
+            &parry,
+            tiny.as_ref(),
+            &rays,
+        ));
+        // Declared before the rows that borrow them.
+        let variants;
+        let mut diagnostics = Vec::new();
+        if rays.kind == "random" {
+            methods.push(Method {
+                name: "chapter",
+                rays: CHAPTER_RAYS,
+                pick: Box::new(|i| chapter_pick(&flat, &rays.riss[i])),
+            });
+            variants = build_variants(&obvhs, &rays, &flat, false, &mut notes);
+            diagnostics = diagnostic_methods(&obvhs, &variants, &rays, &flat);
+        }
+        check_agreement(&methods, &mut notes, (max - min).length());
+        reports.push(bench_mesh(
+            criterion,
+            "hierarchy",
+            rays.kind,
+            flat.triangle_count(),
+            &methods,
+            &diagnostics,
+            notes,
+            RAYS,
+        ));
+    }
+    reports
 }
 
 fn bunny_path() -> PathBuf {
@@ -640,15 +830,17 @@ fn print_summary(reports: &[MeshReport]) {
     }
     println!();
     println!(
-        "{:<11} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} {:>12} {:>10} {:>10}",
+        "{:<15} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} {:>10} {:>10} {:>10} {:>10}",
         "mesh",
         "tris",
         "riss us",
         "obvhs us",
         "parry us",
+        "tiny us",
         "chap ms",
         "riss/obvhs",
         "riss/parry",
+        "riss/tiny",
         "chap/riss",
         "hier/flat"
     );
@@ -664,15 +856,17 @@ fn print_summary(reports: &[MeshReport]) {
             _ => "-".to_string(),
         };
         println!(
-            "{:<11} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} {:>12} {:>10} {:>10}",
+            "{:<15} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} {:>10} {:>10} {:>10} {:>10}",
             r.name,
             r.triangles,
             fmt(riss, 1e6, 3),
             fmt(r.time("obvhs"), 1e6, 3),
             fmt(r.time("parry3d"), 1e6, 3),
+            fmt(r.time("tinybvh"), 1e6, 3),
             fmt(r.time("chapter"), 1e3, 2),
             fmt(ratio(riss, r.time("obvhs")), 1.0, 3),
             fmt(ratio(riss, r.time("parry3d")), 1.0, 3),
+            fmt(ratio(riss, r.time("tinybvh")), 1.0, 3),
             fmt(ratio(r.time("chapter"), riss), 1.0, 0),
             hier_flat,
         );
@@ -683,21 +877,30 @@ fn print_summary(reports: &[MeshReport]) {
         let riss = r.time("riss");
         if let Some(x) = ratio(riss, r.time("obvhs")) {
             println!(
-                "   {:<10} riss/obvhs  {x:.3} <= 1.05: {}",
+                "   {:<15} riss/obvhs  {x:.3} <= 1.05: {}",
                 r.name,
                 verdict(x <= 1.05)
             );
         }
+        if let Some(x) = ratio(riss, r.time("tinybvh"))
+            && r.mesh != "cylinders"
+        {
+            println!(
+                "   {:<15} riss/tinybvh {x:.3} <= 1.5: {}",
+                r.name,
+                verdict(x <= 1.5)
+            );
+        }
         if let Some(x) = ratio(riss, r.time("parry3d")) {
             println!(
-                "   {:<10} riss/parry  {x:.3} < 1: {}",
+                "   {:<15} riss/parry  {x:.3} < 1: {}",
                 r.name,
                 verdict(x < 1.0)
             );
         }
         if let Some(x) = ratio(r.time("riss-hier-shared"), r.time("parry3d")) {
             println!(
-                "   {:<10} riss-hier-shared/parry(flattened) {x:.3} < 1: {}",
+                "   {:<15} riss-hier-shared/parry(flattened) {x:.3} < 1: {}",
                 r.name,
                 verdict(x < 1.0)
             );
@@ -706,7 +909,7 @@ fn print_summary(reports: &[MeshReport]) {
             && r.triangles >= 1_000_000
         {
             println!(
-                "   {:<10} chapter/riss {x:.0} >= 10000: {}",
+                "   {:<15} chapter/riss {x:.0} >= 10000: {}",
                 r.name,
                 verdict(x >= 10_000.0)
             );
@@ -714,7 +917,7 @@ fn print_summary(reports: &[MeshReport]) {
         for h in ["riss-hier-shared", "riss-hier-unshared"] {
             if let Some(x) = ratio(r.time(h), riss) {
                 println!(
-                    "   {:<10} {h}/flattened {x:.2} <= 1.15: {}",
+                    "   {:<15} {h}/flattened {x:.2} <= 1.15: {}",
                     r.name,
                     verdict(x <= 1.15)
                 );
@@ -752,16 +955,24 @@ fn write_summary_json(reports: &[MeshReport]) -> std::io::Result<PathBuf> {
                     )
                 })
                 .collect();
-            let flattened = r.name == "hierarchy";
+            let flattened = r.mesh == "hierarchy";
             json!({
-                "mesh": r.name,
+                "mesh": r.mesh,
+                "rays": r.rays,
                 "triangles": r.triangles,
                 "times": times,
                 "ratios": {
                     "riss_over_obvhs": target(ratio(riss, r.time("obvhs")), 1.05, true),
                     "riss_over_parry3d": target(ratio(riss, r.time("parry3d")), 1.0, true),
+                    // The issue's tinybvh target is on the sphere, hierarchy and bunny;
+                    // null when the peer was not built (no AVX2 in the Rust build).
+                    "riss_over_tinybvh": if r.mesh == "cylinders" {
+                        ratio(riss, r.time("tinybvh")).map_or(Value::Null, |v| json!({ "value": v }))
+                    } else {
+                        target(ratio(riss, r.time("tinybvh")), 1.5, true)
+                    },
                     // The issue's target for the chapter loop is on the sliver cylinders.
-                    "chapter_over_riss": if r.name == "cylinders" {
+                    "chapter_over_riss": if r.mesh == "cylinders" {
                         target(ratio(r.time("chapter"), riss), 10_000.0, false)
                     } else {
                         ratio(r.time("chapter"), riss).map_or(Value::Null, |v| json!({ "value": v }))
@@ -804,13 +1015,14 @@ fn main() {
     let mut reports = Vec::new();
     if wanted("sphere") {
         let mesh = bumpy_sphere(1000, 651);
-        reports.push(bench_single(
+        reports.extend(bench_single(
             &mut criterion,
             "sphere",
             &mesh,
             SEED,
             false,
             RAYS,
+            true,
         ));
     }
     if wanted("cylinders") {
@@ -820,7 +1032,7 @@ fn main() {
             .and_then(|v| v.parse().ok())
             .unwrap_or(3);
         let mesh = thin_cylinders(2000, 126, 11, diagonal_every);
-        reports.push(bench_single(
+        reports.extend(bench_single(
             &mut criterion,
             "cylinders",
             &mesh,
@@ -828,22 +1040,24 @@ fn main() {
             true,
             // About 70 us a ray: criterion gets the first 1000 rays, not all 10k.
             1000,
+            false,
         ));
     }
     if wanted("hierarchy") {
-        reports.push(bench_hierarchy(&mut criterion, SEED + 2));
+        reports.extend(bench_hierarchy(&mut criterion, SEED + 2));
     }
     if wanted("bunny") {
         let path = bunny_path();
         match read_obj_minimal(&path) {
             Ok(mesh) if mesh.triangle_count() > 0 => {
-                reports.push(bench_single(
+                reports.extend(bench_single(
                     &mut criterion,
                     "bunny",
                     &mesh,
                     SEED + 3,
                     false,
                     RAYS,
+                    true,
                 ));
             }
             Ok(_) => println!("note: {} has no triangles; bunny skipped", path.display()),

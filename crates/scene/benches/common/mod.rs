@@ -375,6 +375,40 @@ pub fn random_rays(min: DVec3, max: DVec3, count: usize, seed: u64) -> Vec<(DVec
         .collect()
 }
 
+/// A pane full of pick rays: a `width` x `height` grid of rays through the pixel centres
+/// of a perspective camera (vertical field of view 40 degrees, square pixels) that looks
+/// at the box's centre from `from` (a direction, scaled to 1.5 box diagonals away), row
+/// by row, as a pane's hover picks or a render of it would shoot them (coherent rays).
+pub fn pane_rays(
+    min: DVec3,
+    max: DVec3,
+    from: DVec3,
+    width: usize,
+    height: usize,
+) -> Vec<(DVec3, DVec3)> {
+    let center = (min + max) * 0.5;
+    let eye = center + from.normalize() * 1.5 * (max - min).length().max(1e-9);
+    let forward = (center - eye).normalize();
+    let up_hint = if forward.cross(DVec3::Z).length() > 1e-6 {
+        DVec3::Z
+    } else {
+        DVec3::Y
+    };
+    let right = forward.cross(up_hint).normalize();
+    let up = right.cross(forward);
+    let half_height = (20.0f64).to_radians().tan();
+    let half_width = half_height * width as f64 / height as f64;
+    let mut rays = Vec::with_capacity(width * height);
+    for row in 0..height {
+        let y = (1.0 - 2.0 * (row as f64 + 0.5) / height as f64) * half_height;
+        for column in 0..width {
+            let x = (2.0 * (column as f64 + 0.5) / width as f64 - 1.0) * half_width;
+            rays.push((eye, (forward + x * right + y * up).normalize()));
+        }
+    }
+    rays
+}
+
 /// A minimal OBJ reader: `v x y z` and `f a b c ...` lines (fan-triangulated, `a/b/c`
 /// forms and negative indices accepted), everything else ignored.
 pub fn read_obj_minimal(path: &Path) -> std::io::Result<TriMesh> {
