@@ -92,7 +92,7 @@ fn cross_check(scene: &Scene, view: ViewKind, section: Option<Plane>, step: u32)
                         (Some(cpu.node), cpu.triangle),
                         "{view} pixel {x},{y}: GPU {:?} vs CPU {} triangle {}",
                         gpu.id,
-                        cpu.path,
+                        scene.path(cpu.node).unwrap_or_default(),
                         cpu.triangle
                     );
                     let distance = gpu.point_in_world.distance(cpu.point_in_world);
@@ -106,7 +106,7 @@ fn cross_check(scene: &Scene, view: ViewKind, section: Option<Plane>, step: u32)
                 }
                 (cpu, gpu) => panic!(
                     "{view} pixel {x},{y}: CPU {:?} vs GPU {gpu:?}",
-                    cpu.map(|h| (h.path, h.triangle))
+                    cpu.map(|h| (scene.path(h.node), h.triangle))
                 ),
             }
         }

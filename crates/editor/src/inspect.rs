@@ -72,11 +72,11 @@ pub struct PickReport {
 }
 
 impl PickReport {
-    /// The report of `hit` in `scene`. The path is taken from the scene when the node is
-    /// still alive (it may have been renamed since the pick), else from the hit.
+    /// The report of `hit` in `scene`, with the node's path as the scene names it now (it
+    /// may have been renamed since the pick; empty if the node is gone).
     pub fn new(scene: &Scene, hit: &Hit, ray_origin: Option<DVec3>) -> Self {
         Self {
-            node_path: scene.path(hit.node).unwrap_or_else(|| hit.path.clone()),
+            node_path: scene.path(hit.node).unwrap_or_default(),
             node: hit.node,
             triangle: hit.triangle,
             barycentric: hit.barycentric,

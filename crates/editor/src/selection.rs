@@ -151,8 +151,9 @@ mod tests {
         let names: Vec<String> = {
             let mut seen = Vec::new();
             for h in &hits {
-                if !seen.contains(&h.path) {
-                    seen.push(h.path.clone());
+                let path = scene.path(h.node).unwrap();
+                if !seen.contains(&path) {
+                    seen.push(path);
                 }
             }
             seen

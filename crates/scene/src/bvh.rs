@@ -21,6 +21,21 @@ const MAX_TRAVERSAL_DEPTH: u32 = 28;
 /// safely ([`bvh_build_is_safe`]) or the result is deeper than its traversal can follow
 /// ([`MAX_TRAVERSAL_DEPTH`]): the caller then tests every primitive.
 pub(crate) fn build_cwbvh(boxes: &[BvhAabb], max_primitives_per_leaf: u32) -> Option<CwBvh> {
+    build_cwbvh_over(
+        boxes,
+        (0..boxes.len() as u32).collect(),
+        max_primitives_per_leaf,
+    )
+}
+
+/// [`build_cwbvh`] over references: box `k` bounds (part of) primitive `primitives[k]`,
+/// which is what the tree's `primitive_indices` then name (a primitive split into several
+/// references appears several times).
+pub(crate) fn build_cwbvh_over(
+    boxes: &[BvhAabb],
+    primitives: Vec<u32>,
+    max_primitives_per_leaf: u32,
+) -> Option<CwBvh> {
     if !bvh_build_is_safe(boxes) {
         return None;
     }
@@ -29,7 +44,7 @@ pub(crate) fn build_cwbvh(boxes: &[BvhAabb], max_primitives_per_leaf: u32) -> Op
     let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
         PlocSearchDistance::Minimum,
         boxes,
-        (0..boxes.len() as u32).collect(),
+        primitives,
         SortPrecision::U64,
         1,
     );
@@ -38,6 +53,122 @@ pub(crate) fn build_cwbvh(boxes: &[BvhAabb], max_primitives_per_leaf: u32) -> Op
     ReinsertionOptimizer::default().run(&mut bvh2, 0.05, None);
     let bvh = bvh2_to_cwbvh(&bvh2, max_primitives_per_leaf, true, false);
     (cwbvh_depth(&bvh) < MAX_TRAVERSAL_DEPTH).then_some(bvh)
+}
+
+/// A reference is split while its box's half area is more than this many times the
+/// area of the part of its triangle it holds (estimated; see [`split_slivers`]): its box
+/// is then almost all empty. Ordinary triangles' boxes have 1 to 4 times their area.
+const SPLIT_EMPTINESS: f32 = 16.0;
+/// A reference is split only where its two halves' boxes together have at most this
+/// fraction of its box's half area: true of long thin triangles lying across the axes
+/// (a diagonal sliver's halves have about half), not of ordinary triangles, whose
+/// halves' boxes cover most of the original (0.75 and more).
+const SPLIT_GAIN: f32 = 0.6;
+/// At most this many references per triangle in all (the budget of extra references is
+/// this minus one, times the triangle count), so memory and build time stay bounded.
+const SPLIT_BUDGET: usize = 4;
+/// Split planes tried across the box's longest axis, at i / SPLIT_TESTS of it (7 planes
+/// instead of 3 picked no faster on the 2000-cylinder mesh, at a quarter more split time).
+const SPLIT_TESTS: u32 = 4;
+
+/// Spatial splits of sliver triangles: the references of a BVH over `corners` (one
+/// triangle each), as (boxes, triangle of each box). Long thin triangles lying across
+/// the axes (the sides of diagonal cylinders) have boxes that are almost all empty and
+/// overlap everything near them, so a ray meets hundreds; each is cut into pieces by
+/// axis-aligned planes, each piece bounded by its own clipped box. The largest box is
+/// split first (a heap), at the best of the [`SPLIT_TESTS`] - 1 planes across its longest axis,
+/// while it is [`SPLIT_EMPTINESS`] times emptier than the triangle part it holds and the
+/// cut gains [`SPLIT_GAIN`], up to [`SPLIT_BUDGET`] references per triangle. The part a
+/// piece holds is estimated as the triangle's area times the share of the triangle's
+/// extent along its longest axis that the piece's box spans (exact for a sliver cut
+/// across its length). Every box is grown by `padding`; a piece's box also by 16 f32
+/// epsilons of its largest coordinate, for the rounding of the clipped corners (a few
+/// ulps at each cut), so that the pieces' boxes together always hold the triangle.
+pub(crate) fn split_slivers(corners: &[[Vec3A; 3]], padding: Vec3A) -> (Vec<BvhAabb>, Vec<u32>) {
+    let triangle_box =
+        |c: &[Vec3A; 3]| BvhAabb::new(c[0].min(c[1]).min(c[2]), c[0].max(c[1]).max(c[2]));
+    let mut boxes: Vec<BvhAabb> = corners.iter().map(triangle_box).collect();
+    let mut primitives: Vec<u32> = (0..corners.len() as u32).collect();
+    let mut cut = vec![false; corners.len()];
+    // Whether the piece `piece` of triangle `t` is worth splitting.
+    let too_empty = |t: usize, piece: &BvhAabb| {
+        let [a, b, c] = corners[t];
+        let whole = triangle_box(&corners[t]);
+        let axis = whole.largest_axis();
+        let span = whole.max[axis] - whole.min[axis];
+        let share = if span > 0.0 {
+            ((piece.max[axis] - piece.min[axis]) / span).min(1.0)
+        } else {
+            1.0
+        };
+        let held = 0.5 * (b - a).cross(c - a).length() * share;
+        let area = piece.half_area();
+        area.is_finite() && area > SPLIT_EMPTINESS * held
+    };
+    if corners.len() > 8 {
+        let budget = corners.len().saturating_mul(SPLIT_BUDGET);
+        // Largest first: (half area bits, reference); positive finite f32 bits order
+        // like their values.
+        let mut heap: std::collections::BinaryHeap<(u32, u32)> = boxes
+            .iter()
+            .enumerate()
+            .filter(|&(k, b)| too_empty(k, b))
+            .map(|(k, b)| (b.half_area().to_bits(), k as u32))
+            .collect();
+        while boxes.len() < budget
+            && let Some((_, k)) = heap.pop()
+        {
+            let k = k as usize;
+            let current = boxes[k];
+            let axis = current.largest_axis();
+            let triangle = primitives[k] as usize;
+            let [a, b, c] = corners[triangle];
+            let mut best: Option<(f32, BvhAabb, BvhAabb)> = None;
+            for i in 1..SPLIT_TESTS {
+                let f = i as f32 / SPLIT_TESTS as f32;
+                let position = current.min[axis] * (1.0 - f) + current.max[axis] * f;
+                let (left, right) =
+                    obvhs::splits::split_triangle(axis as u32, position, [a, b, c, a]);
+                let mut left_box = current;
+                left_box.max[axis] = position;
+                let mut right_box = current;
+                right_box.min[axis] = position;
+                let (left, right) = (left.intersection(&left_box), right.intersection(&right_box));
+                if !left.valid() || !right.valid() {
+                    continue;
+                }
+                let cost = left.half_area() + right.half_area();
+                if best.is_none_or(|(c, _, _)| cost < c) {
+                    best = Some((cost, left, right));
+                }
+            }
+            let Some((cost, left, right)) = best else {
+                continue;
+            };
+            if cost > SPLIT_GAIN * current.half_area() {
+                continue;
+            }
+            boxes[k] = left;
+            boxes.push(right);
+            primitives.push(triangle as u32);
+            cut[k] = true;
+            cut.push(true);
+            for (reference, piece) in [(k, left), (boxes.len() - 1, right)] {
+                if too_empty(triangle, &piece) {
+                    heap.push((piece.half_area().to_bits(), reference as u32));
+                }
+            }
+        }
+    }
+    for (b, &cut) in boxes.iter_mut().zip(&cut) {
+        let slack = if cut {
+            padding + Vec3A::splat(16.0 * f32::EPSILON * b.min.abs().max(b.max.abs()).max_element())
+        } else {
+            padding
+        };
+        *b = BvhAabb::new(b.min - slack, b.max + slack);
+    }
+    (boxes, primitives)
 }
 
 /// A ray direction for obvhs traversal, in f32, with negative zeros made positive:

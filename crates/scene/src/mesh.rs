@@ -7,7 +7,7 @@ use obvhs::{aabb::Aabb as BvhAabb, cwbvh::CwBvh, ray::Ray as BvhRay};
 use riss_math::{Aabb, Ray, TriangleHit, WatertightRay};
 
 use crate::SceneError;
-use crate::bvh::{build_cwbvh, bvh_direction};
+use crate::bvh::{build_cwbvh_over, bvh_direction, split_slivers};
 
 /// Triangles at most this many: a BVH costs more than it saves.
 const BRUTE_FORCE_TRIANGLES: usize = 8;
@@ -148,10 +148,16 @@ impl Mesh {
         // extent on an axis (any flat, axis-aligned mesh) breaks that and rays miss.
         // Padding every triangle box by a tiny fraction of the mesh keeps boxes solid.
         let padding = self.bvh_padding();
-        let boxes: Vec<BvhAabb> = (0..self.triangles.len())
-            .map(|t| self.triangle_box(t, padding))
+        let corners: Vec<[Vec3A; 3]> = self
+            .triangles
+            .iter()
+            .map(|t| t.map(|v| self.vertex(v).into()))
             .collect();
-        let mut bvh = build_cwbvh(&boxes, 3)?;
+        // Sliver triangles get several references (see `split_slivers`); a triangle
+        // then appears more than once in `primitive_indices`.
+        let (boxes, primitives) = split_slivers(&corners, padding.into());
+        drop(corners);
+        let mut bvh = build_cwbvh_over(&boxes, primitives, 3)?;
         // The conversion reserves a node per primitive; keep only what is used.
         bvh.nodes.shrink_to_fit();
         bvh.primitive_indices.shrink_to_fit();
@@ -204,6 +210,12 @@ impl Mesh {
     /// a BVH deeper than obvhs can traverse).
     pub fn has_bvh(&self) -> bool {
         self.bvh.is_some()
+    }
+
+    /// Number of triangle references in the BVH (0 without one): the triangle count, plus
+    /// one for every extra piece a sliver triangle was split into.
+    pub fn bvh_reference_count(&self) -> usize {
+        self.bvh.as_ref().map_or(0, |b| b.primitive_indices.len())
     }
 
     /// Number of CwBvh nodes (0 without a BVH).

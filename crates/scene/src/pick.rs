@@ -28,10 +28,9 @@ impl Default for PickOptions {
 /// Where a pick ray hit the scene.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Hit {
-    /// The node hit.
+    /// The node hit; its path from the root (`root/arm/hand`) is [`Scene::path`] of it,
+    /// built only when asked for (a pick itself allocates nothing).
     pub node: NodeId,
-    /// The node's path from the root (`root/arm/hand`).
-    pub path: String,
     /// The triangle's index in the node's mesh (file order).
     pub triangle: u32,
     /// Distance along the world ray (world units; the ray's direction is unit length).
@@ -220,6 +219,9 @@ impl Scene {
             let (a, b) = (a.key(), b.key());
             a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2))
         });
+        // A sliver triangle split into several BVH references is found once per
+        // reference the ray enters, always with the same t: the copies sort together.
+        hits.dedup_by(|a, b| a.node == b.node && a.triangle == b.triangle);
         hits.into_iter()
             .filter_map(|raw| self.finish_hit(ray, raw))
             .collect()
@@ -330,7 +332,7 @@ impl Scene {
     }
 
     /// The one place a hit is finished, for the CPU pick and for [`Scene::hit_at`] alike:
-    /// the path, the local and world points, barycentrics and the normals of a hit on a
+    /// the local and world points, barycentrics and the normals of a hit on a
     /// triangle.
     fn finish_hit_at(
         &self,
@@ -381,7 +383,6 @@ impl Scene {
         };
         Ok(Hit {
             node: id,
-            path: self.path(id).unwrap_or_default(),
             triangle,
             t,
             point_in_world,

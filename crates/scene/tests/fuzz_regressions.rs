@@ -447,7 +447,8 @@ fn deep_chain_builds_edits_picks_and_drops_without_recursion() {
             let ray = Ray::new(DVec3::new(0.25, 0.25, z + 1.0), DVec3::NEG_Z).unwrap();
             let hit = scene.pick(&ray).expect("the leaf's triangle is hit");
             assert_eq!(hit.node, leaf);
-            assert_eq!(hit.path.matches('/').count(), DEPTH - 1);
+            let path = scene.path(hit.node).unwrap();
+            assert_eq!(path.matches('/').count(), DEPTH - 1);
             // An edit at the root updates the whole chain.
             let root = scene.roots()[0];
             let mut moved = *scene.node(root).unwrap().local_transform();

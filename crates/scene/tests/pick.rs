@@ -34,7 +34,6 @@ fn check_hit_consistency(scene: &Scene, hit: &Hit, ray: &Ray) {
         hit.point_in_world,
         1e-9
     ));
-    assert_eq!(scene.path(hit.node).unwrap(), hit.path);
 }
 
 #[test]
@@ -49,7 +48,8 @@ fn picks_a_cube_face_in_local_coordinates() {
         .unwrap();
     let r = ray([0.2, 0.1, 5.0], [0.0, 0.0, -1.0]);
     let hit = scene.pick(&r).unwrap();
-    assert_eq!((hit.node, hit.path.as_str()), (node, "root/box"));
+    assert_eq!(hit.node, node);
+    assert_eq!(scene.path(hit.node).as_deref(), Some("root/box"));
     assert!(
         hit.triangle == 2 || hit.triangle == 3,
         "+z face: {}",
@@ -163,7 +163,6 @@ fn hit_at_a_world_point_matches_the_pick_there() {
             .hit_at(picked.node, picked.triangle, picked.point_in_world, &r)
             .unwrap();
         assert_eq!((at.node, at.triangle), (picked.node, picked.triangle));
-        assert_eq!(at.path, picked.path);
         assert!((at.t - picked.t).abs() < 1e-9, "{} vs {}", at.t, picked.t);
         assert!(close(at.point_in_world, picked.point_in_world, 0.0));
         assert!(close(at.point_in_local, picked.point_in_local, 1e-9));
@@ -564,4 +563,124 @@ fn pick_all_of(scene: &Scene, ray: &Ray) -> Vec<(NodeId, u32, f64)> {
         .iter()
         .map(|h| (h.node, h.triangle, h.t))
         .collect()
+}
+
+/// Thin cylinders lying across the axes (their side triangles are slivers whose boxes are
+/// almost all empty) among small axis-aligned ones, as one mesh.
+fn sliver_mesh(rng: &mut Rng) -> Mesh {
+    sliver_mesh_at(rng, DVec3::ZERO)
+}
+
+/// [`sliver_mesh`] with its local coordinates moved by `offset`.
+fn sliver_mesh_at(rng: &mut Rng, offset: DVec3) -> Mesh {
+    let segments = 24;
+    let mut positions = Vec::new();
+    let mut indices = Vec::new();
+    for i in 0..30 {
+        let axis = if i % 3 == 0 {
+            [DVec3::X, DVec3::Y, DVec3::Z][i / 3 % 3]
+        } else {
+            rng.vec(-1.0, 1.0).try_normalize().unwrap_or(DVec3::X)
+        };
+        let rotation = DQuat::from_rotation_arc(DVec3::Z, axis);
+        let start = offset + rng.vec(-3.0, 3.0);
+        let (radius, length) = (rng.range(0.01, 0.05), rng.range(3.0, 6.0));
+        let base = positions.len() as u32;
+        for k in 0..segments {
+            let angle = k as f64 / segments as f64 * std::f64::consts::TAU;
+            for z in [0.0, length] {
+                let local = DVec3::new(radius * angle.cos(), radius * angle.sin(), z);
+                positions.push((start + rotation * local).as_vec3());
+            }
+        }
+        for k in 0..segments as u32 {
+            let next = (k + 1) % segments as u32;
+            let (a, b, c, d) = (
+                base + 2 * k,
+                base + 2 * k + 1,
+                base + 2 * next,
+                base + 2 * next + 1,
+            );
+            indices.extend([a, c, b, b, c, d]);
+        }
+    }
+    Mesh::new("slivers", positions, &indices, None, [1.0; 4]).unwrap()
+}
+
+#[test]
+fn sliver_triangles_split_in_the_bvh_are_picked_and_listed_once() {
+    let mut rng = Rng(0x511_7E25_0000_0001);
+    let mesh = sliver_mesh(&mut rng);
+    assert!(
+        mesh.bvh_reference_count() > mesh.triangle_count() * 3 / 2,
+        "the diagonal slivers should be split: {} references for {} triangles",
+        mesh.bvh_reference_count(),
+        mesh.triangle_count()
+    );
+    let mut scene = Scene::new();
+    let id = scene.add_mesh(mesh);
+    scene
+        .add_node(None, "slivers", Transform::IDENTITY, Some(id))
+        .unwrap();
+    // Rays from all around, aimed near vertices of the cylinders (so that most pass
+    // close to slivers), against every triangle tested in turn.
+    let check = |scene: &Scene, rng: &mut Rng| {
+        let positions = scene.mesh(id).unwrap().positions().to_vec();
+        let mut hits = 0;
+        for _ in 0..400 {
+            let near = positions[(rng.next() * positions.len() as f64) as usize].as_dvec3();
+            let target = near + rng.vec(-0.05, 0.05);
+            let r = Ray::through(rng.vec(-1.0, 1.0).normalize() * 20.0, target).unwrap();
+            let reference = brute_force(scene, &r);
+            let got = scene.pick(&r).map(|h| (h.node, h.triangle, h.t));
+            assert_eq!(got, reference.first().copied(), "ray {r:?}");
+            hits += usize::from(got.is_some());
+            assert_eq!(pick_all_of(scene, &r), reference, "ray {r:?}");
+        }
+        hits
+    };
+    let hits = check(&scene, &mut rng);
+    assert!(hits > 100, "most rays should hit the slivers: {hits}");
+    // Moving vertices refits the split tree (each reference takes its whole triangle's
+    // box); picks still agree.
+    let moved: Vec<(u32, Vec3)> = (0..40)
+        .map(|v| {
+            let p = scene.mesh(id).unwrap().positions()[v as usize];
+            (v, p + rng.vec(-0.05, 0.05).as_vec3())
+        })
+        .collect();
+    scene.edit_mesh(id, |m| m.move_vertices(&moved)).unwrap();
+    check(&scene, &mut rng);
+}
+
+#[test]
+fn sliver_pieces_far_from_the_local_origin_still_hold_their_triangles() {
+    // Coordinates near 5000: an f32 ulp there (5e-4) is larger than the BVH's padding for
+    // a 10-unit mesh (1e-4), so the rounding of the clipped pieces' corners is not
+    // covered by the padding alone.
+    let mut rng = Rng(0x511_7E25_0000_0002);
+    let offset = DVec3::new(5000.0, -3000.0, 2000.0);
+    let mesh = sliver_mesh_at(&mut rng, offset);
+    assert!(mesh.bvh_reference_count() > mesh.triangle_count() * 3 / 2);
+    let positions = mesh.positions().to_vec();
+    let mut scene = Scene::new();
+    let id = scene.add_mesh(mesh);
+    scene
+        .add_node(None, "far", Transform::from_translation(-offset), Some(id))
+        .unwrap();
+    let mut hits = 0;
+    for _ in 0..600 {
+        let near = positions[(rng.next() * positions.len() as f64) as usize].as_dvec3() - offset;
+        let r = Ray::through(
+            rng.vec(-1.0, 1.0).normalize() * 20.0,
+            near + rng.vec(-0.03, 0.03),
+        )
+        .unwrap();
+        let reference = brute_force(&scene, &r);
+        let got = scene.pick(&r).map(|h| (h.node, h.triangle, h.t));
+        assert_eq!(got, reference.first().copied(), "ray {r:?}");
+        assert_eq!(pick_all_of(&scene, &r), reference, "ray {r:?}");
+        hits += usize::from(got.is_some());
+    }
+    assert!(hits > 150, "most rays should hit: {hits}");
 }

@@ -51,10 +51,11 @@ pub(super) fn components(v: DVec3) -> [f64; 3] {
     (v + DVec3::ZERO).to_array()
 }
 
-impl From<&Hit> for HitJson {
-    fn from(hit: &Hit) -> Self {
+impl HitJson {
+    /// The JSON of `hit`, naming its node by its path in `scene`.
+    fn new(scene: &Scene, hit: &Hit) -> Self {
         HitJson {
-            node: hit.path.clone(),
+            node: scene.path(hit.node).unwrap_or_default(),
             triangle: hit.triangle,
             t: hit.t,
             world: components(hit.point_in_world),
@@ -195,12 +196,12 @@ pub fn pick_loaded(scene: &Scene, args: &PickArgs, out: &mut dyn Write) -> Resul
             scene
                 .pick_all(&ray, &PickOptions::default())
                 .iter()
-                .map(HitJson::from)
+                .map(|hit| HitJson::new(scene, hit))
                 .collect()
         });
         let line = PickLineJson {
             query,
-            hit: hit.as_ref().map(HitJson::from),
+            hit: hit.as_ref().map(|hit| HitJson::new(scene, hit)),
             hits,
         };
         let text = serde_json::to_string(&line)?;

@@ -37,7 +37,10 @@ impl EditorState {
             point,
             world_on_plane,
             hit_world: hit.as_ref().map(|h| h.point_in_world),
-            node: hit.map(|h| (h.node, h.path, h.point_in_local)),
+            node: hit.map(|h| {
+                let path = self.doc.scene.path(h.node).unwrap_or_default();
+                (h.node, path, h.point_in_local)
+            }),
             triangle,
         });
         if old_triangle != triangle {
@@ -91,7 +94,7 @@ impl EditorState {
             if let Some(hit) = hits.first() {
                 self.measure.add(MeasurePoint {
                     world: hit.point_in_world,
-                    node_path: hit.path.clone(),
+                    node_path: self.doc.scene.path(hit.node).unwrap_or_default(),
                 });
                 let hit = hit.clone();
                 self.report(pane, point, &hit);

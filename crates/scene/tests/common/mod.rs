@@ -35,8 +35,14 @@ pub fn brute_force(scene: &Scene, ray: &Ray) -> Vec<(NodeId, u32, f64)> {
         if !node.effectively_visible() {
             continue;
         }
-        let Ok((local, scale)) = ray.transformed(&local_from_world) else {
-            continue;
+        // Like the pick, a node at the identity keeps the world ray as it is.
+        let (local, scale) = if local_from_world == glam::DAffine3::IDENTITY {
+            (*ray, 1.0)
+        } else {
+            match ray.transformed(&local_from_world) {
+                Ok(moved) => moved,
+                Err(_) => continue,
+            }
         };
         let watertight = WatertightRay::new(&local);
         for t in 0..mesh.triangle_count() {
