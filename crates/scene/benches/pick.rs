@@ -927,7 +927,7 @@ fn print_summary(reports: &[MeshReport]) {
 }
 
 /// The ratios of the summary with the mesh each belongs to and its target, for scripts:
-/// `target/bench/pick-summary.json` (under `CARGO_TARGET_DIR` when set).
+/// `target/bench/pick-summary.json` (in the target folder the bench was built in).
 fn write_summary_json(reports: &[MeshReport]) -> std::io::Result<PathBuf> {
     use serde_json::{Value, json};
     let target = |value: Option<f64>, limit: f64, at_most: bool| -> Value {
@@ -991,10 +991,13 @@ fn write_summary_json(reports: &[MeshReport]) -> std::io::Result<PathBuf> {
             })
         })
         .collect();
-    let dir = std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target"))
-        .join("bench");
+    // The bench runs in the crate's folder, so a relative CARGO_TARGET_DIR would land
+    // there: the target folder is found from this executable (TARGET/PROFILE/deps/pick-*).
+    let target_dir = std::env::current_exe()
+        .ok()
+        .and_then(|exe| Some(exe.parent()?.parent()?.parent()?.to_path_buf()))
+        .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target"));
+    let dir = target_dir.join("bench");
     std::fs::create_dir_all(&dir)?;
     let path = dir.join("pick-summary.json");
     let text = serde_json::to_string_pretty(&json!({ "rays": RAYS, "meshes": meshes }))
