@@ -62,8 +62,10 @@ pub struct ViewLines {
     pub view: DrawingView,
     /// Its polylines: visible ones first, then hidden ones, each in a fixed order.
     pub polylines: Vec<Polyline>,
-    /// The view-space box (x, y) of the scene's shown geometry: the frame the sheet layout
-    /// aligns views by (for the principal views, exactly the world box's two axes).
+    /// The view's frame in view space (x, y), what the sheet layout aligns views by: for
+    /// the principal views the box of the scene's shown geometry (exactly the world box's
+    /// two axes); for pictorial views (axonometric, oblique, perspective) the box of the
+    /// lines drawn.
     pub bounds: [DVec2; 2],
 }
 
@@ -175,20 +177,28 @@ pub fn draw_view_cached(
     let mut polylines = chain(scene, &pieces);
     polylines.sort_by_key(|p| (p.hidden_by, p.node));
     let b = scene.visible_world_aabb();
-    let bounds = if let ViewProjection::Central(_) = projection {
-        // Perspective: the box's corners may lie behind the eye; the frame is what is
-        // drawn.
+    let drawn = || {
         let mut lo = DVec2::INFINITY;
         let mut hi = DVec2::NEG_INFINITY;
         for p in polylines.iter().flat_map(|p| &p.points) {
             lo = lo.min(*p);
             hi = hi.max(*p);
         }
-        if lo.x <= hi.x {
-            [lo, hi]
-        } else {
-            [DVec2::ZERO, DVec2::ZERO]
-        }
+        (lo.x <= hi.x).then_some([lo, hi])
+    };
+    let bounds = if let ViewProjection::Central(_) = projection {
+        // Perspective: the box's corners may lie behind the eye; the frame is what is
+        // drawn.
+        drawn().unwrap_or([DVec2::ZERO, DVec2::ZERO])
+    } else if !view.is_principal()
+        && let Some(drawn) = drawn()
+    {
+        // Axonometric and oblique views: the scene box's projection reaches far past
+        // what is drawn (its corners stick out of a rounded part), which would leave the
+        // view's title floating above it; the frame is what is drawn. Principal views keep
+        // the box, whose projection is exactly the content's extent, so that the three
+        // views stay aligned even where one of them draws nothing near its edge.
+        drawn
     } else if b.is_empty() {
         [DVec2::ZERO, DVec2::ZERO]
     } else {

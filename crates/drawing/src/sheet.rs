@@ -187,7 +187,7 @@ impl PlacedView {
         p * self.factor + self.offset
     }
 
-    /// The view's frame (its scene box) on the sheet: min and max corners.
+    /// The view's frame ([`crate::ViewLines::bounds`]) on the sheet: min and max corners.
     pub fn frame(&self) -> [DVec2; 2] {
         [
             self.to_sheet(self.lines.bounds[0]),

@@ -309,6 +309,53 @@ fn json_pieces_project_onto_their_sheet_points() {
 }
 
 #[test]
+fn pictorial_frames_fit_what_is_drawn_and_principal_ones_the_scene_box() {
+    let scene = default_scene();
+    let s = make_sheet(
+        &scene,
+        &SheetOptions {
+            views: ViewSet::Views(vec![
+                DrawingView::Front,
+                DrawingView::Isometric,
+                DrawingView::Trimetric,
+                DrawingView::Cavalier(45.0),
+                DrawingView::Perspective(None),
+            ]),
+            ..SheetOptions::default()
+        },
+    );
+    let b = scene.visible_world_aabb();
+    for v in &s.views {
+        let mut lo = DVec2::INFINITY;
+        let mut hi = DVec2::NEG_INFINITY;
+        for p in v.lines.polylines.iter().flat_map(|p| v.sheet_points(p)) {
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+        let [frame_lo, frame_hi] = v.frame();
+        if v.lines.view.is_principal() {
+            // The world box's two axes, whether or not a line runs along its edge.
+            let projection = v.lines.view.parallel().unwrap();
+            let corners = [b.min, b.max].map(|c| v.to_sheet(projection.project(c).truncate()));
+            let (box_lo, box_hi) = (corners[0].min(corners[1]), corners[0].max(corners[1]));
+            assert!((frame_lo - box_lo).length() < 1e-9 && (frame_hi - box_hi).length() < 1e-9);
+            assert!(lo.x >= frame_lo.x - 1e-9 && hi.y <= frame_hi.y + 1e-9);
+        } else {
+            // Tight around the lines, so the title above the frame sits on the drawing.
+            let name = v.lines.view.name();
+            assert!(
+                (frame_lo - lo).length() < 1e-9,
+                "{name}: {frame_lo} vs {lo}"
+            );
+            assert!(
+                (frame_hi - hi).length() < 1e-9,
+                "{name}: {frame_hi} vs {hi}"
+            );
+        }
+    }
+}
+
+#[test]
 fn scales_and_views_parse_or_say_why() {
     assert_eq!("1:20".parse::<Scale>().unwrap().factor(), 0.05);
     assert_eq!("5:1".parse::<Scale>().unwrap().factor(), 5.0);
