@@ -97,7 +97,7 @@ impl Sheet {
             let [lo, hi] = view.frame();
             d.texts.push(Text {
                 at: DVec2::new(lo.x, hi.y + 3.0),
-                height: 3.5,
+                height: crate::sheet::VIEW_TITLE_HEIGHT,
                 text: view.lines.view.title().to_owned(),
             });
         }

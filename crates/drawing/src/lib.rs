@@ -31,7 +31,7 @@ pub use json::{PieceJson, pieces_json};
 pub use pdf::to_pdf;
 pub use sheet::{
     MARGIN, PlacedView, ProjectionMethod, Scale, Sheet, SheetOptions, TITLE_HEIGHT, TITLE_WIDTH,
-    ViewSet, make_sheet,
+    VIEW_TITLE_HEIGHT, ViewSet, make_sheet, title_width,
 };
 pub use svg::{HIDDEN_DASH, HIDDEN_WIDTH, VISIBLE_WIDTH, to_svg};
 pub use view::{

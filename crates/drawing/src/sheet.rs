@@ -244,8 +244,18 @@ fn views_of(set: &ViewSet, method: ProjectionMethod) -> Vec<DrawingView> {
     }
 }
 
+/// Height (mm) of a view's title, written 3 mm above its frame's top left corner.
+pub const VIEW_TITLE_HEIGHT: f64 = 3.5;
+
+/// The width (mm) a view's title may take on the sheet: the sans-serif faces the writers
+/// use average about 0.55 of their height per character; 0.6 errs wide.
+pub fn title_width(view: DrawingView) -> f64 {
+    view.title().chars().count() as f64 * 0.6 * VIEW_TITLE_HEIGHT
+}
+
 /// View offsets (mm) for a factor, in a frame whose content starts at the origin; and the
-/// content's size.
+/// content's size. A view narrower than its title is given the title's width, so that the
+/// next view (and its title) starts clear of it.
 fn layout(
     set: &ViewSet,
     method: ProjectionMethod,
@@ -254,6 +264,7 @@ fn layout(
     gap: f64,
 ) -> (Vec<DVec2>, DVec2) {
     let size = |v: &ViewLines| (v.bounds[1] - v.bounds[0]) * factor;
+    let width = |v: &ViewLines| size(v).x.max(title_width(v.view));
     let mut offsets: Vec<DVec2> = match set {
         ViewSet::ThreeViews => {
             let (front, top, side) = (&views[0], &views[1], &views[2]);
@@ -266,7 +277,7 @@ fn layout(
             let top_offset = DVec2::new(front_offset.x, top_y);
             // Side: same y as the front (shared heights), to its right.
             let side_offset = DVec2::new(
-                size(front).x + gap - side.bounds[0].x * factor,
+                width(front) + gap - side.bounds[0].x * factor,
                 front_offset.y,
             );
             vec![front_offset, top_offset, side_offset]
@@ -277,7 +288,7 @@ fn layout(
                 .iter()
                 .map(|v| {
                     let offset = DVec2::new(x - v.bounds[0].x * factor, -v.bounds[0].y * factor);
-                    x += size(v).x + gap;
+                    x += width(v) + gap;
                     offset
                 })
                 .collect()
@@ -288,6 +299,7 @@ fn layout(
     for (v, o) in views.iter().zip(&offsets) {
         lo = lo.min(v.bounds[0] * factor + *o);
         hi = hi.max(v.bounds[1] * factor + *o);
+        hi.x = hi.x.max(v.bounds[0].x * factor + o.x + title_width(v.view));
     }
     if !lo.is_finite() {
         return (offsets, DVec2::ZERO);

@@ -356,6 +356,76 @@ fn pictorial_frames_fit_what_is_drawn_and_principal_ones_the_scene_box() {
 }
 
 #[test]
+fn titles_of_narrow_views_stay_clear_of_each_other() {
+    // A slender post (0.2 x 30 x 0.2): its front and side views are far narrower than
+    // their titles at the scale that fits its height.
+    let (w, h) = (0.1f32, 15.0f32);
+    let positions: Vec<glam::Vec3> = (0..8)
+        .map(|i| {
+            glam::Vec3::new(
+                if i & 1 == 0 { -w } else { w },
+                if i & 2 == 0 { -h } else { h },
+                if i & 4 == 0 { -w } else { w },
+            )
+        })
+        .collect();
+    let indices = [
+        0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6,
+        1, 3, 5, 3, 7, 5,
+    ];
+    let mesh = riss_scene::Mesh::new("post", positions, &indices, None, [1.0; 4]).unwrap();
+    let mut scene = Scene::new();
+    let id = scene.add_mesh(mesh);
+    scene
+        .add_node(None, "post", riss_scene::Transform::IDENTITY, Some(id))
+        .unwrap();
+    for views in [
+        ViewSet::ThreeViews,
+        ViewSet::Views(vec![
+            DrawingView::Front,
+            DrawingView::Left,
+            DrawingView::Isometric,
+            DrawingView::Perspective(None),
+        ]),
+    ] {
+        let s = make_sheet(
+            &scene,
+            &SheetOptions {
+                views,
+                ..SheetOptions::default()
+            },
+        );
+        // Each title's box: from its frame's top left, VIEW_TITLE_HEIGHT high, 3 mm up.
+        let boxes: Vec<(DVec2, DVec2)> = s
+            .views
+            .iter()
+            .map(|v| {
+                let [lo, hi] = v.frame();
+                let at = DVec2::new(lo.x, hi.y + 3.0);
+                let size = DVec2::new(
+                    riss_drawing::title_width(v.lines.view),
+                    riss_drawing::VIEW_TITLE_HEIGHT,
+                );
+                assert!(at.x + size.x <= s.width, "{} past the sheet", v.lines.view);
+                (at, at + size)
+            })
+            .collect();
+        for (i, a) in boxes.iter().enumerate() {
+            for (j, b) in boxes.iter().enumerate().skip(i + 1) {
+                let apart = a.1.x <= b.0.x || b.1.x <= a.0.x || a.1.y <= b.0.y || b.1.y <= a.0.y;
+                assert!(apart, "titles of views {i} and {j} overlap: {a:?} {b:?}");
+            }
+            // Nor does a title run into another view's frame.
+            for (j, v) in s.views.iter().enumerate() {
+                let [lo, hi] = v.frame();
+                let clear = a.1.x <= lo.x || hi.x <= a.0.x || a.1.y <= lo.y || hi.y <= a.0.y;
+                assert!(i == j || clear, "title {i} over view {j}");
+            }
+        }
+    }
+}
+
+#[test]
 fn scales_and_views_parse_or_say_why() {
     assert_eq!("1:20".parse::<Scale>().unwrap().factor(), 0.05);
     assert_eq!("5:1".parse::<Scale>().unwrap().factor(), 5.0);
