@@ -1,19 +1,21 @@
-//! Disk to first pick for a 1M-triangle binary STL, against a plain read of its bytes.
+//! Disk to first pick for the 1M-triangle bumpy sphere (the mesh of `load_to_first_pick`)
+//! in three formats, each against the floor the speed issues set for it:
 //!
-//! Writes a 1,000,000-triangle bumpy sphere (the mesh of `load_to_first_pick`) as a binary
-//! STL (50 MB) to the temporary folder, then measures, on the same file:
+//! - **binary STL** (50 MB): against a plain `std::fs::read` of the file;
+//! - **OBJ** (`v` and `f` lines, 40 MB): against `tobj::load_obj` alone on the same file;
+//! - **GLB** (riss's own glTF writer, positions, normals and indices): against a read of
+//!   its bytes plus the `gltf` crate's parse (`gltf::Gltf::from_slice`).
 //!
-//! - **read**: `std::fs::read` of the file (the floor any reader pays; the file is in the
-//!   page cache after the first run, as it is for a file just saved or opened before);
-//! - **import**: `import::import_file` (detection, facets, normals);
-//! - **first pick**: `import_file`, `Scene::from_imported` (mesh checks, box, BVH build)
-//!   and one `Scene::pick` through the sphere's centre: what a user waits for after
-//!   choosing the file.
+//! riss's side is what a user waits for after choosing the file: `import::import_file`,
+//! `Scene::from_imported` (mesh checks, box, BVH build) and one `Scene::pick` through the
+//! sphere's centre. The files are written to the temporary folder first, so they are in
+//! the page cache, as a file just saved or opened before is.
 //!
-//! Criterion measures each; then the benchmark times the three again in its own loop
+//! Criterion measures each step; then the benchmark times them again in its own loop
 //! (interleaved, the fastest of several runs each, since load from other processes only
-//! ever adds time) and prints the ratios to the read. The issue's bar is first pick within
-//! 1.5x of the read.
+//! ever adds time) and prints each format's ratio to its floor, with the targets: STL
+//! within 1.5x of the read (the formats issue), OBJ within 1.5x of tobj and GLB within
+//! 1.5x of read + parse (the speed issue).
 //!
 //! Run: `cargo bench -p riss-scene --bench formats` (`-- 'nothing^'` runs only the summary
 //! loop).
@@ -55,20 +57,56 @@ fn write_binary_stl(path: &Path, mesh: &common::TriMesh) -> std::io::Result<u64>
 }
 
 fn read(path: &Path) -> usize {
-    std::fs::read(path).expect("read the STL").len()
+    std::fs::read(path).expect("read the file").len()
+}
+
+fn tobj_alone(path: &Path) -> usize {
+    let options = tobj::LoadOptions {
+        triangulate: true,
+        ..Default::default()
+    };
+    let (models, _) = tobj::load_obj(path, &options).expect("tobj parses the OBJ");
+    models.iter().map(|m| m.mesh.indices.len()).sum()
+}
+
+fn read_and_parse_gltf(path: &Path) -> usize {
+    let bytes = std::fs::read(path).expect("read the GLB");
+    let gltf = gltf::Gltf::from_slice(&bytes).expect("the gltf crate parses the GLB");
+    gltf.meshes().count() + bytes.len()
 }
 
 fn import(path: &Path) -> usize {
-    import_file(path).expect("import the STL").meshes[0]
+    import_file(path).expect("import the file").meshes[0]
         .indices
         .len()
 }
 
 fn first_pick(path: &Path) -> u32 {
     let scene =
-        Scene::from_imported(import_file(path).expect("import the STL")).expect("build the scene");
+        Scene::from_imported(import_file(path).expect("import the file")).expect("build the scene");
     let ray = Ray::new(DVec3::new(0.0, 0.0, 10.0), DVec3::NEG_Z).expect("a finite ray");
     scene.pick(&ray).expect("the sphere is hit").triangle
+}
+
+/// Writes `mesh` as OBJ text: `v` and `f` lines only (riss computes the normals).
+fn write_obj(path: &Path, mesh: &common::TriMesh) -> std::io::Result<u64> {
+    let mut out = BufWriter::with_capacity(1 << 20, std::fs::File::create(path)?);
+    for p in &mesh.positions {
+        writeln!(out, "v {} {} {}", p.x, p.y, p.z)?;
+    }
+    for t in mesh.indices.chunks_exact(3) {
+        writeln!(out, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1)?;
+    }
+    out.flush()?;
+    Ok(std::fs::metadata(path)?.len())
+}
+
+/// Writes `mesh` as a GLB through riss's own glTF writer.
+fn write_glb(path: &Path, mesh: &common::TriMesh) -> std::io::Result<u64> {
+    let scene = common::single_node_scene("sphere", mesh);
+    let bytes = riss_scene::persist::gltf::to_glb(&scene).map_err(std::io::Error::other)?;
+    std::fs::write(path, &bytes)?;
+    Ok(bytes.len() as u64)
 }
 
 /// The fastest of `runs` runs of `f`.
@@ -83,63 +121,103 @@ fn fastest<T>(runs: usize, mut f: impl FnMut() -> T) -> Duration {
         .unwrap_or_default()
 }
 
+/// One format: its file, the floor it is measured against, and the floor's name.
+struct Case {
+    name: &'static str,
+    path: PathBuf,
+    floor_name: &'static str,
+    floor: fn(&Path) -> usize,
+}
+
 fn main() {
     let mesh = common::bumpy_sphere(1000, 501);
     assert_eq!(mesh.triangle_count(), 1_000_000);
-    let path: PathBuf =
-        std::env::temp_dir().join(format!("riss-bench-formats-{}.stl", std::process::id()));
-    let size = write_binary_stl(&path, &mesh).expect("write the STL");
+    let temp = |ext: &str| {
+        std::env::temp_dir().join(format!("riss-bench-formats-{}.{ext}", std::process::id()))
+    };
+    let cases = [
+        Case {
+            name: "stl",
+            path: temp("stl"),
+            floor_name: "read",
+            floor: read,
+        },
+        Case {
+            name: "obj",
+            path: temp("obj"),
+            floor_name: "tobj::load_obj",
+            floor: tobj_alone,
+        },
+        Case {
+            name: "glb",
+            path: temp("glb"),
+            floor_name: "read + gltf parse",
+            floor: read_and_parse_gltf,
+        },
+    ];
+    for case in &cases {
+        let size = match case.name {
+            "stl" => write_binary_stl(&case.path, &mesh),
+            "obj" => write_obj(&case.path, &mesh),
+            _ => write_glb(&case.path, &mesh),
+        }
+        .expect("write the file");
+        println!(
+            "{}: 1,000,000 triangles, {:.1} MB at {}",
+            case.name,
+            size as f64 / 1e6,
+            case.path.display()
+        );
+    }
     drop(mesh);
-    println!(
-        "binary STL: {} triangles, {:.1} MB at {}",
-        1_000_000,
-        size as f64 / 1e6,
-        path.display()
-    );
 
     let mut criterion = Criterion::default().configure_from_args();
-    {
-        let mut group = criterion.benchmark_group("stl_1m_binary");
+    for case in &cases {
+        let mut group = criterion.benchmark_group(format!("{}_1m", case.name));
         group.sampling_mode(SamplingMode::Flat);
         group.sample_size(10);
         group.measurement_time(Duration::from_secs(20));
-        group.bench_function("read", |b| b.iter(|| read(&path)));
-        group.bench_function("import", |b| b.iter(|| import(&path)));
-        group.bench_function("disk_to_first_pick", |b| b.iter(|| first_pick(&path)));
+        group.bench_function("floor", |b| b.iter(|| (case.floor)(&case.path)));
+        group.bench_function("import", |b| b.iter(|| import(&case.path)));
+        group.bench_function("disk_to_first_pick", |b| b.iter(|| first_pick(&case.path)));
         group.finish();
     }
     criterion.final_summary();
 
-    // Interleaved, so that every step sees the same mix of load.
-    let (mut read_time, mut import_time, mut pick_time) =
-        (Duration::MAX, Duration::MAX, Duration::MAX);
-    for _ in 0..SUMMARY_RUNS {
-        read_time = read_time.min(fastest(3, || read(&path)));
-        import_time = import_time.min(fastest(1, || import(&path)));
-        pick_time = pick_time.min(fastest(1, || first_pick(&path)));
-    }
-    let ratio = |d: Duration| d.as_secs_f64() / read_time.as_secs_f64();
     println!("\nsummary (fastest of {SUMMARY_RUNS} interleaved runs):");
-    println!("| step | time | / read |");
-    println!("|---|---:|---:|");
-    println!("| read | {:.1} ms | 1.00 |", read_time.as_secs_f64() * 1e3);
-    println!(
-        "| import | {:.1} ms | {:.2} |",
-        import_time.as_secs_f64() * 1e3,
-        ratio(import_time)
-    );
-    println!(
-        "| disk to first pick | {:.1} ms | {:.2} |",
-        pick_time.as_secs_f64() * 1e3,
-        ratio(pick_time)
-    );
-    println!(
-        "target: disk to first pick within 1.5x of the read: {}",
-        if ratio(pick_time) <= 1.5 {
-            "met"
-        } else {
-            "missed"
+    println!("| format | floor | floor time | import | disk to first pick | first pick / floor |");
+    println!("|---|---|---:|---:|---:|---:|");
+    let mut verdicts = Vec::new();
+    for case in &cases {
+        // Interleaved, so that every step sees the same mix of load.
+        let (mut floor_time, mut import_time, mut pick_time) =
+            (Duration::MAX, Duration::MAX, Duration::MAX);
+        for _ in 0..SUMMARY_RUNS {
+            floor_time = floor_time.min(fastest(3, || (case.floor)(&case.path)));
+            import_time = import_time.min(fastest(1, || import(&case.path)));
+            pick_time = pick_time.min(fastest(1, || first_pick(&case.path)));
         }
-    );
-    let _ = std::fs::remove_file(&path);
+        let ratio = pick_time.as_secs_f64() / floor_time.as_secs_f64();
+        println!(
+            "| {} | {} | {:.1} ms | {:.1} ms | {:.1} ms | {ratio:.2} |",
+            case.name,
+            case.floor_name,
+            floor_time.as_secs_f64() * 1e3,
+            import_time.as_secs_f64() * 1e3,
+            pick_time.as_secs_f64() * 1e3,
+        );
+        verdicts.push(format!(
+            "{}: disk to first pick within 1.5x of {}: {} ({ratio:.2})",
+            case.name,
+            case.floor_name,
+            if ratio <= 1.5 { "met" } else { "missed" }
+        ));
+    }
+    println!("targets:");
+    for verdict in verdicts {
+        println!("   {verdict}");
+    }
+    for case in &cases {
+        let _ = std::fs::remove_file(&case.path);
+    }
 }
