@@ -76,9 +76,10 @@ const SPLIT_TESTS: u32 = 4;
 /// the axes (the sides of diagonal cylinders) have boxes that are almost all empty and
 /// overlap everything near them, so a ray meets hundreds; each is cut into pieces by
 /// axis-aligned planes, each piece bounded by its own clipped box. The largest box is
-/// split first (a heap), at the best of the [`SPLIT_TESTS`] - 1 planes across its longest axis,
-/// while it is [`SPLIT_EMPTINESS`] times emptier than the triangle part it holds and the
-/// cut gains [`SPLIT_GAIN`], up to [`SPLIT_BUDGET`] references per triangle. The part a
+/// split first (a heap), at the best of the [`SPLIT_TESTS`] - 1 planes across its
+/// longest axis, while it is [`SPLIT_EMPTINESS`] times emptier than the triangle part it
+/// holds and the cut gains [`SPLIT_GAIN`], up to [`SPLIT_BUDGET`] references per
+/// triangle. The part a
 /// piece holds is estimated as the triangle's area times the share of the triangle's
 /// extent along its longest axis that the piece's box spans (exact for a sliver cut
 /// across its length). Every box is grown by `padding`; a piece's box also by 16 f32
