@@ -88,19 +88,6 @@ fn first_pick(path: &Path) -> u32 {
     scene.pick(&ray).expect("the sphere is hit").triangle
 }
 
-/// Writes `mesh` as OBJ text: `v` and `f` lines only (riss computes the normals).
-fn write_obj(path: &Path, mesh: &common::TriMesh) -> std::io::Result<u64> {
-    let mut out = BufWriter::with_capacity(1 << 20, std::fs::File::create(path)?);
-    for p in &mesh.positions {
-        writeln!(out, "v {} {} {}", p.x, p.y, p.z)?;
-    }
-    for t in mesh.indices.chunks_exact(3) {
-        writeln!(out, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1)?;
-    }
-    out.flush()?;
-    Ok(std::fs::metadata(path)?.len())
-}
-
 /// Writes `mesh` as a GLB through riss's own glTF writer.
 fn write_glb(path: &Path, mesh: &common::TriMesh) -> std::io::Result<u64> {
     let scene = common::single_node_scene("sphere", mesh);
@@ -158,7 +145,7 @@ fn main() {
     for case in &cases {
         let size = match case.name {
             "stl" => write_binary_stl(&case.path, &mesh),
-            "obj" => write_obj(&case.path, &mesh),
+            "obj" => common::write_obj(&case.path, &mesh),
             _ => write_glb(&case.path, &mesh),
         }
         .expect("write the file");

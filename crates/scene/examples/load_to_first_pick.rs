@@ -16,7 +16,6 @@
 #[path = "../benches/common/mod.rs"]
 mod common;
 
-use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -48,24 +47,6 @@ fn cpu_and_wait_ns() -> Option<(u64, u64)> {
     let schedstat = std::fs::read_to_string("/proc/self/schedstat").ok()?;
     let wait_ns = schedstat.split_whitespace().nth(1)?.parse().ok()?;
     Some((cpu_ns, wait_ns))
-}
-
-fn write_obj(path: &Path, mesh: &common::TriMesh) -> std::io::Result<u64> {
-    let mut out = BufWriter::with_capacity(1 << 20, std::fs::File::create(path)?);
-    writeln!(
-        out,
-        "# riss load_to_first_pick: bumpy sphere, {} triangles",
-        mesh.triangle_count()
-    )?;
-    writeln!(out, "o sphere")?;
-    for p in &mesh.positions {
-        writeln!(out, "v {} {} {}", p.x, p.y, p.z)?;
-    }
-    for t in mesh.indices.chunks_exact(3) {
-        writeln!(out, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1)?;
-    }
-    out.flush()?;
-    Ok(std::fs::metadata(path)?.len())
 }
 
 /// Times riss's BVH build steps one by one on the scene's mesh (the same calls as
@@ -286,7 +267,7 @@ fn main() {
         "riss-load-to-first-pick-{}.obj",
         std::process::id()
     ));
-    let bytes = match write_obj(&path, &mesh) {
+    let bytes = match common::write_obj(&path, &mesh) {
         Ok(bytes) => bytes,
         Err(e) => {
             eprintln!("cannot write {}: {e}", path.display());

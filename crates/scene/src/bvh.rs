@@ -71,30 +71,32 @@ const SPLIT_BUDGET: usize = 4;
 /// instead of 3 picked no faster on the 2000-cylinder mesh, at a quarter more split time).
 const SPLIT_TESTS: u32 = 4;
 
-/// Spatial splits of sliver triangles: the references of a BVH over `corners` (one
-/// triangle each), as (boxes, triangle of each box). Long thin triangles lying across
+/// Spatial splits of sliver triangles: the references of a BVH over `count` triangles
+/// whose corners `corners` gives, as (boxes, triangle of each box). Long thin triangles lying across
 /// the axes (the sides of diagonal cylinders) have boxes that are almost all empty and
 /// overlap everything near them, so a ray meets hundreds; each is cut into pieces by
 /// axis-aligned planes, each piece bounded by its own clipped box. The largest box is
 /// split first (a heap), at the best of the [`SPLIT_TESTS`] - 1 planes across its
 /// longest axis, while it is [`SPLIT_EMPTINESS`] times emptier than the triangle part it
 /// holds and the cut gains [`SPLIT_GAIN`], up to [`SPLIT_BUDGET`] references per
-/// triangle. The part a
-/// piece holds is estimated as the triangle's area times the share of the triangle's
-/// extent along its longest axis that the piece's box spans (exact for a sliver cut
-/// across its length). Every box is grown by `padding`; a piece's box also by 16 f32
+/// triangle. The part a piece holds is estimated as the triangle's area times the share
+/// of the triangle's extent along its longest axis that the piece's box spans (exact for
+/// a sliver cut across its length). Every box is grown by `padding`; a piece's box also by 16 f32
 /// epsilons of its largest coordinate, for the rounding of the clipped corners (a few
 /// ulps at each cut), so that the pieces' boxes together always hold the triangle.
-pub(crate) fn split_slivers(corners: &[[Vec3A; 3]], padding: Vec3A) -> (Vec<BvhAabb>, Vec<u32>) {
-    let triangle_box =
-        |c: &[Vec3A; 3]| BvhAabb::new(c[0].min(c[1]).min(c[2]), c[0].max(c[1]).max(c[2]));
-    let mut boxes: Vec<BvhAabb> = corners.iter().map(triangle_box).collect();
-    let mut primitives: Vec<u32> = (0..corners.len() as u32).collect();
-    let mut cut = vec![false; corners.len()];
+pub(crate) fn split_slivers(
+    count: usize,
+    corners: impl Fn(usize) -> [Vec3A; 3],
+    padding: Vec3A,
+) -> (Vec<BvhAabb>, Vec<u32>) {
+    let triangle_box = |[a, b, c]: [Vec3A; 3]| BvhAabb::new(a.min(b).min(c), a.max(b).max(c));
+    let mut boxes: Vec<BvhAabb> = (0..count).map(|t| triangle_box(corners(t))).collect();
+    let mut primitives: Vec<u32> = (0..count as u32).collect();
+    let mut cut = vec![false; count];
     // Whether the piece `piece` of triangle `t` is worth splitting.
     let too_empty = |t: usize, piece: &BvhAabb| {
-        let [a, b, c] = corners[t];
-        let whole = triangle_box(&corners[t]);
+        let [a, b, c] = corners(t);
+        let whole = triangle_box([a, b, c]);
         let axis = whole.largest_axis();
         let span = whole.max[axis] - whole.min[axis];
         let share = if span > 0.0 {
@@ -106,8 +108,8 @@ pub(crate) fn split_slivers(corners: &[[Vec3A; 3]], padding: Vec3A) -> (Vec<BvhA
         let area = piece.half_area();
         area.is_finite() && area > SPLIT_EMPTINESS * held
     };
-    if corners.len() > 8 {
-        let budget = corners.len().saturating_mul(SPLIT_BUDGET);
+    if count > 8 {
+        let budget = count.saturating_mul(SPLIT_BUDGET);
         // Largest first: (half area bits, reference); positive finite f32 bits order
         // like their values.
         let mut heap: std::collections::BinaryHeap<(u32, u32)> = boxes
@@ -123,7 +125,7 @@ pub(crate) fn split_slivers(corners: &[[Vec3A; 3]], padding: Vec3A) -> (Vec<BvhA
             let current = boxes[k];
             let axis = current.largest_axis();
             let triangle = primitives[k] as usize;
-            let [a, b, c] = corners[triangle];
+            let [a, b, c] = corners(triangle);
             let mut best: Option<(f32, BvhAabb, BvhAabb)> = None;
             for i in 1..SPLIT_TESTS {
                 let f = i as f32 / SPLIT_TESTS as f32;

@@ -148,15 +148,13 @@ impl Mesh {
         // extent on an axis (any flat, axis-aligned mesh) breaks that and rays miss.
         // Padding every triangle box by a tiny fraction of the mesh keeps boxes solid.
         let padding = self.bvh_padding();
-        let corners: Vec<[Vec3A; 3]> = self
-            .triangles
-            .iter()
-            .map(|t| t.map(|v| self.vertex(v).into()))
-            .collect();
         // Sliver triangles get several references (see `split_slivers`); a triangle
         // then appears more than once in `primitive_indices`.
-        let (boxes, primitives) = split_slivers(&corners, padding.into());
-        drop(corners);
+        let (boxes, primitives) = split_slivers(
+            self.triangles.len(),
+            |t| self.triangles[t].map(|v| self.vertex(v).into()),
+            padding.into(),
+        );
         let mut bvh = build_cwbvh_over(&boxes, primitives, 3)?;
         // The conversion reserves a node per primitive; keep only what is used.
         bvh.nodes.shrink_to_fit();

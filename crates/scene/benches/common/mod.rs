@@ -409,6 +409,22 @@ pub fn pane_rays(
     rays
 }
 
+/// Writes `mesh` as OBJ text: one object `sphere`, then `v` and `f` lines only (riss
+/// computes the normals); returns the file's size.
+pub fn write_obj(path: &Path, mesh: &TriMesh) -> std::io::Result<u64> {
+    use std::io::Write;
+    let mut out = std::io::BufWriter::with_capacity(1 << 20, std::fs::File::create(path)?);
+    writeln!(out, "o sphere")?;
+    for p in &mesh.positions {
+        writeln!(out, "v {} {} {}", p.x, p.y, p.z)?;
+    }
+    for t in mesh.indices.chunks_exact(3) {
+        writeln!(out, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1)?;
+    }
+    out.flush()?;
+    Ok(std::fs::metadata(path)?.len())
+}
+
 /// A minimal OBJ reader: `v x y z` and `f a b c ...` lines (fan-triangulated, `a/b/c`
 /// forms and negative indices accepted), everything else ignored.
 pub fn read_obj_minimal(path: &Path) -> std::io::Result<TriMesh> {
