@@ -11,6 +11,10 @@ use crate::hidden::Occluders;
 use crate::lines::{EdgeCache, LineOptions, SectionPlane, extract_lines_cached};
 use crate::view::{DrawingView, ViewProjection};
 
+/// Lines handed to a thread at a time: consecutive lines (one part's edges) share
+/// occluder queries within one task.
+const LINES_PER_TASK: usize = 128;
+
 /// What a drawing shows and how.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DrawingOptions {
@@ -125,27 +129,30 @@ pub fn draw_view_cached(
     let occluders = Occluders::new(scene, &to_view, &clips);
     let epsilon = occluders.epsilon;
     // Each line's pieces: (node, hidden_by, view a, view b, world a, world b).
-    let pieces: Vec<(NodeId, u32, DVec3, DVec3, DVec3, DVec3)> = lines
-        .par_iter()
-        .with_min_len(256)
-        .flat_map_iter(|line| {
-            let (a, b) = (to_view(line.a), to_view(line.b));
-            occluders
-                .classify(a, b)
-                .into_iter()
-                .map(move |(t0, t1, count)| {
-                    let at = |t: f64| {
-                        if t == 0.0 {
-                            (a, line.a)
-                        } else if t == 1.0 {
-                            (b, line.b)
-                        } else {
-                            let s = projection.world_parameter(line.a, line.b, t);
-                            (a + (b - a) * t, line.a + (line.b - line.a) * s)
-                        }
-                    };
-                    let ((va, wa), (vb, wb)) = (at(t0), at(t1));
-                    (line.node, count, va, vb, wa, wb)
+    let pieces: Vec<Piece> = lines
+        .par_chunks(LINES_PER_TASK)
+        .flat_map_iter(|run| {
+            let segments: Vec<(DVec3, DVec3)> =
+                run.iter().map(|l| (to_view(l.a), to_view(l.b))).collect();
+            let classified = occluders.classify_all(&segments);
+            run.iter()
+                .zip(segments)
+                .zip(classified)
+                .flat_map(move |((line, (a, b)), pieces)| {
+                    pieces.into_iter().map(move |(t0, t1, count)| {
+                        let at = |t: f64| {
+                            if t == 0.0 {
+                                (a, line.a)
+                            } else if t == 1.0 {
+                                (b, line.b)
+                            } else {
+                                let s = projection.world_parameter(line.a, line.b, t);
+                                (a + (b - a) * t, line.a + (line.b - line.a) * s)
+                            }
+                        };
+                        let ((va, wa), (vb, wb)) = (at(t0), at(t1));
+                        (line.node, count, va, vb, wa, wb)
+                    })
                 })
         })
         .filter(|p| options.hidden || p.1 == 0)
@@ -154,26 +161,7 @@ pub fn draw_view_cached(
     // Pieces that coincide on the sheet (parts touching along an edge, an edge seen
     // exactly behind another) once: the one nearest the viewer, the first of equals (by
     // node id), at the place of the first.
-    let key = |v: DVec3| [v.x.to_bits(), v.y.to_bits()];
-    let mut best: HashMap<([u64; 2], [u64; 2]), usize> = HashMap::new();
-    let mut order = Vec::new();
-    for (i, p) in pieces.iter().enumerate() {
-        let (ka, kb) = (key(p.2), key(p.3));
-        let k = if ka <= kb { (ka, kb) } else { (kb, ka) };
-        match best.get_mut(&k) {
-            None => {
-                best.insert(k, i);
-                order.push(k);
-            }
-            Some(j) => {
-                let depth = |q: &(NodeId, u32, DVec3, DVec3, DVec3, DVec3)| q.2.z + q.3.z;
-                if depth(p) < depth(&pieces[*j]) {
-                    *j = i;
-                }
-            }
-        }
-    }
-    let pieces: Vec<_> = order.iter().map(|k| pieces[best[k]]).collect();
+    let pieces = keep_coincident_once(&pieces);
     let mut polylines = chain(scene, &pieces);
     polylines.sort_by_key(|p| (p.hidden_by, p.node));
     let b = scene.visible_world_aabb();
@@ -223,15 +211,70 @@ pub fn draw_view_cached(
     }
 }
 
+/// A piece of a line: (node, hidden_by, view a, view b, world a, world b).
+type Piece = (NodeId, u32, DVec3, DVec3, DVec3, DVec3);
+
+/// Pieces that coincide on the sheet (parts touching along an edge, an edge seen exactly
+/// behind another) once: the one nearest the viewer, the first of equals, at the place of
+/// the first. Sorting, not hashing: the same order for any thread count, and fast.
+fn keep_coincident_once(pieces: &[Piece]) -> Vec<Piece> {
+    let key = |p: &Piece| {
+        let (a, b) = (
+            [p.2.x.to_bits(), p.2.y.to_bits()],
+            [p.3.x.to_bits(), p.3.y.to_bits()],
+        );
+        if a <= b { (a, b) } else { (b, a) }
+    };
+    let mut order: Vec<u32> = (0..pieces.len() as u32).collect();
+    order.par_sort_unstable_by_key(|&i| (key(&pieces[i as usize]), i));
+    let depth = |p: &Piece| p.2.z + p.3.z;
+    // (first piece of the place, the piece kept there).
+    let mut kept: Vec<(u32, u32)> = order
+        .chunk_by(|&i, &j| key(&pieces[i as usize]) == key(&pieces[j as usize]))
+        .map(|same| {
+            let mut best = same[0];
+            for &i in &same[1..] {
+                if depth(&pieces[i as usize]) < depth(&pieces[best as usize]) {
+                    best = i;
+                }
+            }
+            (same[0], best)
+        })
+        .collect();
+    kept.par_sort_unstable();
+    kept.into_iter()
+        .map(|(_, best)| pieces[best as usize])
+        .collect()
+}
+
 /// Joins pieces of one node and one visibility that meet end to end into polylines
 /// (greedily, in piece order, so the result is fixed).
-fn chain(scene: &Scene, pieces: &[(NodeId, u32, DVec3, DVec3, DVec3, DVec3)]) -> Vec<Polyline> {
+fn chain(scene: &Scene, pieces: &[Piece]) -> Vec<Polyline> {
     let key = |v: DVec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
-    type Group = (NodeId, u32);
-    let mut at_end: HashMap<(Group, [u64; 3]), Vec<usize>> = HashMap::new();
-    for (i, p) in pieces.iter().enumerate() {
-        at_end.entry(((p.0, p.1), key(p.2))).or_default().push(i);
-        at_end.entry(((p.0, p.1), key(p.3))).or_default().push(i);
+    // Every piece's two ends (end 2 i + 0 is piece i's start, 2 i + 1 its end), sorted so
+    // that the ends at one point of one group lie side by side in piece order; `place[k]`
+    // is where end k lies in `ends`, `run[j]` the range of `ends` at the same point as
+    // `ends[j]`.
+    let end_point = |k: u32| {
+        let p = &pieces[(k / 2) as usize];
+        if k & 1 == 0 { p.2 } else { p.3 }
+    };
+    let end_key = |k: u32| {
+        let p = &pieces[(k / 2) as usize];
+        (p.0, p.1, key(end_point(k)))
+    };
+    let mut ends: Vec<u32> = (0..2 * pieces.len() as u32).collect();
+    ends.par_sort_unstable_by_key(|&k| (end_key(k), k));
+    let mut place = vec![0u32; ends.len()];
+    let mut run = vec![(0u32, 0u32); ends.len()];
+    let mut first = 0;
+    for same in ends.chunk_by(|&x, &y| end_key(x) == end_key(y)) {
+        let range = (first as u32, (first + same.len()) as u32);
+        for (offset, &k) in same.iter().enumerate() {
+            place[k as usize] = (first + offset) as u32;
+            run[first + offset] = range;
+        }
+        first += same.len();
     }
     let mut used = vec![false; pieces.len()];
     let mut out = Vec::new();
@@ -242,29 +285,29 @@ fn chain(scene: &Scene, pieces: &[(NodeId, u32, DVec3, DVec3, DVec3, DVec3)]) ->
         }
         used[start] = true;
         let p = &pieces[start];
-        let group = (p.0, p.1);
         let mut view = vec![p.2, p.3];
         let mut world = vec![p.4, p.5];
         // Forward from the end, then backward from the start (gathered, then prepended).
         let mut before_view = Vec::new();
         let mut before_world = Vec::new();
         for forward in [true, false] {
+            // The end (2 piece + 0 or 1) at the tip.
+            let mut tip = 2 * start as u32 + u32::from(forward);
             loop {
-                let tip = match (forward, before_view.last()) {
-                    (true, _) => view[view.len() - 1],
-                    (false, Some(&v)) => v,
-                    (false, None) => view[0],
-                };
-                let next = at_end
-                    .get(&(group, key(tip)))
-                    .and_then(|list| list.iter().copied().find(|&j| !used[j]));
+                let (from, to) = run[place[tip as usize] as usize];
+                let next = ends[from as usize..to as usize]
+                    .iter()
+                    .map(|&k| k / 2)
+                    .find(|&j| !used[j as usize]);
                 let Some(j) = next else { break };
-                used[j] = true;
-                let q = &pieces[j];
-                let (far_view, far_world) = if key(q.2) == key(tip) {
-                    (q.3, q.5)
+                used[j as usize] = true;
+                let q = &pieces[j as usize];
+                let tip_point = key(end_point(tip));
+                // The piece goes on from the end that is not at the tip.
+                let (far_view, far_world, far_end) = if key(q.2) == tip_point {
+                    (q.3, q.5, 1)
                 } else {
-                    (q.2, q.4)
+                    (q.2, q.4, 0)
                 };
                 if forward {
                     view.push(far_view);
@@ -273,6 +316,7 @@ fn chain(scene: &Scene, pieces: &[(NodeId, u32, DVec3, DVec3, DVec3, DVec3)]) ->
                     before_view.push(far_view);
                     before_world.push(far_world);
                 }
+                tip = 2 * j + far_end;
             }
         }
         before_view.reverse();

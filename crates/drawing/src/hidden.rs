@@ -3,11 +3,18 @@
 //! triangle edge or pierces a triangle) and each piece is counted the triangles in front
 //! of it, found through a BVH over the projected triangles.
 
-use glam::{DVec2, DVec3};
+use glam::{DVec2, DVec3, Vec2, Vec3};
 use rayon::prelude::*;
-use riss_scene::{BoxTree, Scene};
+use riss_scene::{BoxTree, Scene, boxes_overlap};
 
 use crate::lines::SectionPlane;
+
+/// The most chunks of lines that share one occluder query.
+const RUN_LENGTH: usize = 32;
+
+/// The largest sheet diagonal of a run's box, in chunk lengths: a run's finds are
+/// filtered by each of its chunks, so its box must stay near each of theirs.
+const RUN_EXTENT: f64 = 0.25;
 
 /// The triangles that can hide lines, in view space, with a BVH over their boxes.
 pub(crate) struct Occluders {
@@ -15,6 +22,10 @@ pub(crate) struct Occluders {
     /// The BVH's items: boxes of triangles or of their parts; `owner` names the triangle.
     tree: BoxTree,
     owner: Vec<u32>,
+    /// Per triangle, the strip on the sheet that holds it (widened for the tolerance and
+    /// f32 rounding), across its longest edge: a cheap first test of the BVH's finds (a
+    /// sliver's box, or the box of its part, holds far more than its shape).
+    strips: Vec<Strip>,
     /// The longest stretch of a line one occluder query covers: four typical occluder
     /// boxes, at least 1/256 of the content's size on the sheet.
     chunk_length: f64,
@@ -115,11 +126,20 @@ impl Occluders {
         // A query covers a stretch of a line a few typical boxes long: far shorter and its
         // box holds many chunks' worth of queries, far longer and it holds too much.
         let typical = median_diagonal(&references).unwrap_or(size);
+        // The tolerance the span test widens by, and f32 rounding of coordinates as large
+        // as the content's (a few units in the last place, generously).
+        let margin = 2.0 * epsilon + 64.0 * f64::from(f32::EPSILON) * extent;
+        let strips = triangles
+            .par_iter()
+            .with_min_len(4096)
+            .map(|t| Strip::around(t, margin))
+            .collect();
         Self {
             // The boxes go straight into the tree (no second copy: memory per triangle).
             tree: BoxTree::new(references.iter().map(|(b, _)| *b)),
             owner: references.into_iter().map(|(_, i)| i).collect(),
             triangles,
+            strips,
             epsilon,
             chunk_length: (4.0 * typical).max(size / 256.0).max(epsilon * 1e3),
         }
@@ -171,46 +191,125 @@ impl Occluders {
         depth < p.z - eps
     }
 
-    /// The pieces of view-space segment `a`-`b`: (t0, t1, triangles in front), covering
-    /// [0, 1] in order, neighbours with the same count merged.
-    pub(crate) fn classify(&self, a: DVec3, b: DVec3) -> Vec<(f64, f64, u32)> {
+    /// The pieces of each view-space segment `(a, b)`: (t0, t1, triangles in front),
+    /// covering [0, 1] in order, neighbours with the same count merged; the same as
+    /// classifying each on its own.
+    pub(crate) fn classify_all(&self, segments: &[(DVec3, DVec3)]) -> Vec<Vec<(f64, f64, u32)>> {
         // A long line is classified in chunks, so that each occluder query's box stays
         // near the line (a long diagonal line's own box holds far more than it).
-        let chunks = ((b - a).truncate().length() / self.chunk_length)
-            .ceil()
-            .clamp(1.0, 4096.0) as usize;
-        let mut pieces: Vec<(f64, f64, u32)> = Vec::new();
-        for k in 0..chunks {
-            let (s0, s1) = (k as f64 / chunks as f64, (k + 1) as f64 / chunks as f64);
-            let (p0, p1) = (
-                a + (b - a) * s0,
-                if k + 1 == chunks { b } else { a + (b - a) * s1 },
+        struct Chunk {
+            segment: usize,
+            s0: f64,
+            s1: f64,
+            a: DVec3,
+            b: DVec3,
+        }
+        let mut chunks: Vec<Chunk> = Vec::new();
+        for (segment, &(a, b)) in segments.iter().enumerate() {
+            let count = ((b - a).truncate().length() / self.chunk_length)
+                .ceil()
+                .clamp(1.0, 4096.0) as usize;
+            chunks.extend((0..count).map(|k| {
+                let (s0, s1) = (k as f64 / count as f64, (k + 1) as f64 / count as f64);
+                Chunk {
+                    segment,
+                    s0,
+                    s1,
+                    a: a + (b - a) * s0,
+                    b: if k + 1 == count { b } else { a + (b - a) * s1 },
+                }
+            }));
+        }
+        let mut pieces: Vec<Vec<(f64, f64, u32)>> = vec![Vec::new(); segments.len()];
+        let mut shared: Vec<([Vec3; 2], u32)> = Vec::new();
+        let mut first = 0;
+        while first < chunks.len() {
+            // A run of short chunks close together (the edges around a small part, the
+            // segments of a circle) shares one query: each then filters its finds from
+            // the run's, the same as its own query would give.
+            let (mut lo, mut hi) = (
+                chunks[first].a.min(chunks[first].b),
+                chunks[first].a.max(chunks[first].b),
             );
-            for (t0, t1, count) in self.classify_chunk(p0, p1) {
-                let (u0, u1) = (s0 + (s1 - s0) * t0, s0 + (s1 - s0) * t1);
-                match pieces.last_mut() {
-                    Some(last) if last.2 == count => last.1 = u1,
-                    _ => pieces.push((u0, u1, count)),
+            let mut end = first + 1;
+            while end < chunks.len() && end - first < RUN_LENGTH {
+                let c = &chunks[end];
+                let (l, h) = (lo.min(c.a.min(c.b)), hi.max(c.a.max(c.b)));
+                if (h - l).truncate().length() > RUN_EXTENT * self.chunk_length {
+                    break;
+                }
+                (lo, hi) = (l, h);
+                end += 1;
+            }
+            let run = if end - first > 1 {
+                shared.clear();
+                self.tree.query(
+                    DVec3::new(lo.x, lo.y, f64::NEG_INFINITY),
+                    DVec3::new(hi.x, hi.y, hi.z - self.epsilon),
+                    |i| shared.push((self.tree.item_box(i), self.owner[i])),
+                );
+                Some(shared.as_slice())
+            } else {
+                None
+            };
+            for c in &chunks[first..end] {
+                let list = &mut pieces[c.segment];
+                for (t0, t1, count) in self.classify_chunk(c.a, c.b, run) {
+                    let (u0, u1) = (c.s0 + (c.s1 - c.s0) * t0, c.s0 + (c.s1 - c.s0) * t1);
+                    match list.last_mut() {
+                        Some(last) if last.2 == count => last.1 = u1,
+                        _ => list.push((u0, u1, count)),
+                    }
                 }
             }
+            first = end;
         }
-        if let Some(last) = pieces.last_mut() {
-            last.1 = 1.0;
+        for list in &mut pieces {
+            if let Some(last) = list.last_mut() {
+                last.1 = 1.0;
+            }
         }
         pieces
     }
 
-    fn classify_chunk(&self, a: DVec3, b: DVec3) -> Vec<(f64, f64, u32)> {
+    /// The pieces of one chunk; `run`: the finds of a query whose box holds the chunk's
+    /// (item box, triangle), to filter instead of querying the tree.
+    fn classify_chunk(
+        &self,
+        a: DVec3,
+        b: DVec3,
+        run: Option<&[([Vec3; 2], u32)]>,
+    ) -> Vec<(f64, f64, u32)> {
         let min = a.min(b);
         let max = a.max(b);
         let mut candidates = Vec::new();
         // Only triangles reaching nearer than the segment's far end by more than the
         // tolerance can hide any of it (a face never hides its own edges).
-        self.tree.query(
+        let (a32, b32) = (a.truncate().as_vec2(), b.truncate().as_vec2());
+        let (query_min, query_max) = (
             DVec3::new(min.x, min.y, f64::NEG_INFINITY),
             DVec3::new(max.x, max.y, max.z - self.epsilon),
-            |i| candidates.push(self.owner[i] as usize),
         );
+        match run {
+            None => self.tree.query(query_min, query_max, |i| {
+                let owner = self.owner[i] as usize;
+                if self.strips[owner].meets(a32, b32) {
+                    candidates.push(owner);
+                }
+            }),
+            Some(found) => {
+                let query = BoxTree::query_box(query_min, query_max);
+                candidates.extend(
+                    found
+                        .iter()
+                        .filter(|(item, owner)| {
+                            boxes_overlap(item, &query)
+                                && self.strips[*owner as usize].meets(a32, b32)
+                        })
+                        .map(|&(_, owner)| owner as usize),
+                );
+            }
+        }
         // A split triangle is found once per part it has there.
         candidates.sort_unstable();
         candidates.dedup();
@@ -279,6 +378,53 @@ impl Occluders {
     }
 }
 
+/// A strip of the sheet, `low <= normal . p <= high`, in f32: 16 bytes per triangle.
+#[derive(Debug, Clone, Copy)]
+struct Strip {
+    normal: Vec2,
+    low: f32,
+    high: f32,
+}
+
+impl Strip {
+    /// The strip across triangle `t`'s longest edge (on the sheet) that holds it, widened
+    /// by `margin` on both sides and rounded outwards.
+    fn around(t: &[DVec3; 3], margin: f64) -> Self {
+        let v = t.map(|p| p.truncate());
+        let longest = (0..3)
+            .max_by(|&i, &j| {
+                let length = |k: usize| (v[(k + 1) % 3] - v[k]).length_squared();
+                length(i).total_cmp(&length(j))
+            })
+            .unwrap_or(0);
+        let normal = (v[(longest + 1) % 3] - v[longest])
+            .perp()
+            .normalize_or_zero();
+        let along: [f64; 3] = v.map(|p| normal.dot(p));
+        let low = along[0].min(along[1]).min(along[2]) - margin;
+        let high = along[0].max(along[1]).max(along[2]) + margin;
+        if !(normal.is_finite() && normal != DVec2::ZERO && low.is_finite() && high.is_finite()) {
+            // Nothing to narrow by: every segment meets it.
+            return Self {
+                normal: Vec2::ZERO,
+                low: -1.0,
+                high: 1.0,
+            };
+        }
+        Self {
+            normal: normal.as_vec2(),
+            low: (low as f32).next_down(),
+            high: (high as f32).next_up(),
+        }
+    }
+
+    /// Whether the segment from `a` to `b` may meet the strip (never false where it does).
+    fn meets(&self, a: Vec2, b: Vec2) -> bool {
+        let (da, db) = (self.normal.dot(a), self.normal.dot(b));
+        da.max(db) >= self.low && da.min(db) <= self.high
+    }
+}
+
 /// The size of the view-space content: its box's largest extent or distance from the
 /// origin (what coordinates' rounding is relative to); 1 when empty.
 fn view_extent(triangles: &[[DVec3; 3]]) -> f64 {
@@ -316,14 +462,22 @@ fn median_diagonal(references: &[([DVec3; 2], u32)]) -> Option<f64> {
     Some(*median)
 }
 
+/// A triangle is cut into slabs only when its box on the sheet is more than this many
+/// times its area: a long triangle along a sheet axis fills its box, and its slabs would
+/// be found by the same queries as the whole (a bigger tree for nothing).
+const SPLIT_EMPTINESS: f64 = 4.0;
+
 /// The boxes of a triangle for the occluder BVH: its own box, or, when it is longer than
-/// `split` on the sheet, the boxes of its parts in slabs `split` wide across its longer
-/// side (at most 16), each with the depth range of that part.
+/// `split` on the sheet and fills little of its box, the boxes of its parts in slabs
+/// `split` wide across its longer side (at most 16), each with the depth range of that
+/// part.
 fn split_boxes(t: &[DVec3; 3], whole: [DVec3; 2], split: f64) -> impl Iterator<Item = [DVec3; 2]> {
     let extent = (whole[1] - whole[0]).truncate();
     let axis = if extent.x >= extent.y { 0 } else { 1 };
     let length = extent[axis];
-    let parts = if length > 2.0 * split {
+    let v = t.map(|p| p.truncate());
+    let area = 0.5 * (v[1] - v[0]).perp_dot(v[2] - v[0]).abs();
+    let parts = if length > 2.0 * split && extent.x * extent.y > SPLIT_EMPTINESS * area {
         ((length / split).ceil() as usize).min(16)
     } else {
         1
@@ -416,4 +570,117 @@ fn plane_crossing(t: &[DVec3; 3], a: DVec3, b: DVec3) -> Option<f64> {
     }
     let s = da / (da - db);
     (s > 0.0 && s < 1.0).then_some(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::{DQuat, Vec3};
+    use riss_scene::{Mesh, Transform};
+
+    use super::*;
+    use crate::lines::{LineOptions, extract_lines};
+    use crate::view::DrawingView;
+
+    /// Open thin tubes (16 long sliver sides each, their rims boundary edges) in a few
+    /// directions.
+    fn tubes() -> Scene {
+        let (n, radius, length) = (16u32, 0.05f32, 3.0f32);
+        let positions: Vec<Vec3> = (0..2 * n)
+            .map(|i| {
+                let a = (i % n) as f32 / n as f32 * std::f32::consts::TAU;
+                Vec3::new(radius * a.cos(), radius * a.sin(), length * (i / n) as f32)
+            })
+            .collect();
+        let indices: Vec<u32> = (0..n)
+            .flat_map(|k| {
+                let next = (k + 1) % n;
+                [k, next, n + next, k, n + next, n + k]
+            })
+            .collect();
+        let mut scene = Scene::new();
+        let tube = scene.add_mesh(Mesh::new("tube", positions, &indices, None, [1.0; 4]).unwrap());
+        for (k, axis) in [
+            DVec3::new(1.0, 0.4, 0.2),
+            DVec3::new(-0.3, 1.0, 0.5),
+            DVec3::new(0.2, -0.6, 1.0),
+            DVec3::new(0.7, 0.7, -0.1),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let t = Transform {
+                translation: DVec3::new(k as f64 * 0.3 - 0.5, 0.2 * k as f64, -0.1 * k as f64),
+                rotation: DQuat::from_rotation_arc(DVec3::Z, axis.normalize()),
+                scale: DVec3::ONE,
+            };
+            scene
+                .add_node(None, format!("tube{k}"), t, Some(tube))
+                .unwrap();
+        }
+        scene
+    }
+
+    #[test]
+    fn segments_sharing_queries_get_the_pieces_they_get_alone() {
+        let scene = tubes();
+        for view in [DrawingView::Front, DrawingView::Isometric] {
+            let projection = view.projection(&scene);
+            let to_view = |p: DVec3| projection.project(p);
+            let occluders = Occluders::new(&scene, &to_view, &[]);
+            let segments: Vec<(DVec3, DVec3)> =
+                extract_lines(&scene, projection.viewer(), &LineOptions::default())
+                    .iter()
+                    .map(|l| (to_view(l.a), to_view(l.b)))
+                    .collect();
+            let together = occluders.classify_all(&segments);
+            let alone: Vec<_> = segments
+                .iter()
+                .map(|&s| occluders.classify_all(&[s]).remove(0))
+                .collect();
+            assert_eq!(together, alone, "{view}");
+            // Something is hidden, and some segments are cut into several pieces.
+            assert!(together.iter().any(|p| p.iter().any(|&(_, _, c)| c > 0)));
+            assert!(together.iter().any(|p| p.len() > 1));
+        }
+    }
+
+    #[test]
+    fn strips_never_reject_a_segment_that_meets_the_triangle() {
+        // Slivers and ordinary triangles far from the origin and near it, segments short
+        // and long: wherever the exact span test finds the segment in the (widened)
+        // triangle, the f32 strip must let it through.
+        let mut state = 0x51A1_2026_u64;
+        let mut unit = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut met, mut narrowed) = (0, 0);
+        for round in 0..20_000 {
+            let offset = if round % 2 == 0 { 0.0 } else { 1e4 };
+            let base = DVec3::new(unit() + offset, unit() - offset, unit());
+            let along = DVec3::new(unit() - 0.5, unit() - 0.5, 0.0) * 10.0;
+            let across = DVec3::new(-along.y, along.x, 0.0) * (unit() * unit() * 0.01);
+            let t = [base, base + along, base + along * unit() + across];
+            let extent = 1e4 + 10.0;
+            let epsilon = 1e-7 * extent;
+            let margin = 2.0 * epsilon + 64.0 * f64::from(f32::EPSILON) * extent;
+            let strip = Strip::around(&t, margin);
+            let a = (base + along * unit() + across * (unit() * 40.0 - 20.0)).truncate();
+            let d =
+                DVec2::new(unit() - 0.5, unit() - 0.5) * if round % 3 == 0 { 5.0 } else { 0.01 };
+            let meets = strip.meets(a.as_vec2(), (a + d).as_vec2());
+            if span_in_triangle(&t, a, d, 2.0 * epsilon).is_some() {
+                met += 1;
+                assert!(meets, "{t:?}: segment {a} + {d} meets it but not its strip");
+            } else if !meets {
+                narrowed += 1;
+            }
+        }
+        assert!(
+            met > 1000 && narrowed > 1000,
+            "{met} met, {narrowed} narrowed"
+        );
+    }
 }

@@ -53,6 +53,57 @@ fn cylinder(segments: u32) -> Mesh {
     Mesh::new("cylinder", p, &indices, None, [1.0; 4]).unwrap()
 }
 
+/// A thin closed cylinder around +Z from 0 to `length` whose caps are fans from one rim
+/// vertex (no centre vertex): long sliver sides and sliver caps, as CAD exports make them.
+fn fan_capped_cylinder(segments: u32, radius: f32, length: f32) -> Mesh {
+    let mut p = Vec::new();
+    for z in [0.0, length] {
+        for k in 0..segments {
+            let a = k as f32 / segments as f32 * std::f32::consts::TAU;
+            p.push(Vec3::new(radius * a.cos(), radius * a.sin(), z));
+        }
+    }
+    let n = segments;
+    let mut indices = Vec::new();
+    for k in 0..n {
+        let next = (k + 1) % n;
+        indices.extend([k, next, n + next, k, n + next, n + k]);
+    }
+    for k in 1..n - 1 {
+        indices.extend([0, k + 1, k, n, n + k, n + k + 1]);
+    }
+    Mesh::new("rod", p, &indices, None, [1.0; 4]).unwrap()
+}
+
+/// Long thin rods in random directions, crossing each other: sliver triangles whose boxes
+/// on the sheet are far larger than they are (split into slabs, narrowed by strips) and
+/// runs of short rim edges that share occluder queries.
+fn rods_scene(rng: &mut Rng) -> Scene {
+    let mut scene = Scene::new();
+    let rod = scene.add_mesh(fan_capped_cylinder(16, 0.06, 4.0));
+    for k in 0..8 {
+        let axis = DVec3::new(
+            rng.unit() * 2.0 - 1.0,
+            rng.unit() * 2.0 - 1.0,
+            rng.unit() * 2.0 - 1.0,
+        )
+        .normalize();
+        let t = Transform {
+            translation: DVec3::new(
+                rng.unit() * 3.0 - 1.5,
+                rng.unit() * 3.0 - 1.5,
+                rng.unit() * 3.0 - 1.5,
+            ) - axis * 2.0,
+            rotation: DQuat::from_rotation_arc(DVec3::Z, axis),
+            scale: DVec3::ONE,
+        };
+        scene
+            .add_node(None, format!("rod{k}"), t, Some(rod))
+            .unwrap();
+    }
+    scene
+}
+
 /// Boxes and cylinders: some nested in a parent with its own transform, two touching
 /// face to face (coplanar), one mirrored, one scaled non-uniformly.
 fn random_scene(rng: &mut Rng) -> Scene {
@@ -325,6 +376,22 @@ fn pieces_agree_with_brute_force_on_random_scenes() {
         }
     }
     assert_judged_enough((seen_total, hidden_total, ambiguous_total), 1000);
+}
+
+#[test]
+fn pieces_agree_with_brute_force_on_crossing_sliver_rods() {
+    let mut rng = Rng(0x0D5_11FE_A5B0_2026);
+    let (mut seen_total, mut hidden_total, mut ambiguous_total) = (0, 0, 0);
+    for round in 0..1 {
+        let scene = rods_scene(&mut rng);
+        for view in VIEWS {
+            let (v, h, a) = check(&scene, view, &format!("rods {round}"));
+            seen_total += v;
+            hidden_total += h;
+            ambiguous_total += a;
+        }
+    }
+    assert_judged_enough((seen_total, hidden_total, ambiguous_total), 300);
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! CwBvh, for the triangles of a mesh and for the nodes of the top level alike, with the
 //! guards that keep obvhs from panicking or overflowing the stack on hostile input.
 
-use glam::{DVec3, Vec3A};
+use glam::{DVec3, Vec3, Vec3A};
 use obvhs::{
     aabb::Aabb as BvhAabb,
     bvh2::reinsertion::ReinsertionOptimizer,
@@ -488,14 +488,28 @@ impl BoxTree {
         self.boxes.is_empty()
     }
 
+    /// The f32 box the tree keeps for `item` (the one given, rounded outwards).
+    pub fn item_box(&self, item: usize) -> [Vec3; 2] {
+        let b = &self.boxes[item];
+        [b.min.into(), b.max.into()]
+    }
+
+    /// The f32 box that [`BoxTree::query`] tests the items' boxes against for `[min,
+    /// max]` (rounded outwards): an item is found where [`boxes_overlap`] holds for the
+    /// two.
+    pub fn query_box(min: DVec3, max: DVec3) -> [Vec3; 2] {
+        let (lo, hi) = (min.as_vec3(), max.as_vec3());
+        [
+            Vec3::new(lo.x.next_down(), lo.y.next_down(), lo.z.next_down()),
+            Vec3::new(hi.x.next_up(), hi.y.next_up(), hi.z.next_up()),
+        ]
+    }
+
     /// Calls `visit` with every item whose box overlaps `[min, max]` (touching counts), in
     /// no particular order; each once.
     pub fn query(&self, min: DVec3, max: DVec3, mut visit: impl FnMut(usize)) {
-        let (lo, hi) = (min.as_vec3(), max.as_vec3());
-        let query = BvhAabb::new(
-            Vec3A::new(lo.x.next_down(), lo.y.next_down(), lo.z.next_down()),
-            Vec3A::new(hi.x.next_up(), hi.y.next_up(), hi.z.next_up()),
-        );
+        let [lo, hi] = Self::query_box(min, max);
+        let query = BvhAabb::new(lo.into(), hi.into());
         let overlaps = |b: &BvhAabb| b.min.cmple(query.max).all() && b.max.cmpge(query.min).all();
         let Some(bvh) = &self.bvh else {
             for (i, b) in self.boxes.iter().enumerate() {
@@ -516,4 +530,10 @@ impl BoxTree {
             true
         });
     }
+}
+
+/// Whether two `[min, max]` boxes overlap (touching counts): the test of
+/// [`BoxTree::query`], for filtering its finds for a smaller box the same way.
+pub fn boxes_overlap(a: &[Vec3; 2], b: &[Vec3; 2]) -> bool {
+    a[0].cmple(b[1]).all() && a[1].cmpge(b[0]).all()
 }

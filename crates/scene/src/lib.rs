@@ -21,7 +21,7 @@
 //!   ([`persist`]).
 
 mod bvh;
-pub use bvh::BoxTree;
+pub use bvh::{BoxTree, boxes_overlap};
 pub mod import;
 mod mesh;
 mod mesh_edit;
