@@ -74,13 +74,16 @@ const MAX_WARNINGS: usize = 100;
 pub const MAX_ELEMENTS: usize = 1 << 28;
 
 /// The tobj options the rest of this module relies on: one index for all attributes (so
-/// normals line up with positions) and faces with their arity (we triangulate). A
-/// function with `..Default::default()`, so that it builds whichever tobj features
-/// (which add fields) another crate turns on.
+/// normals line up with positions) and faces with their arity (we triangulate). A file
+/// without `vt` and `vn` lines (`single_index` false) is read with tobj's index per
+/// attribute instead: with positions alone the two give the same vertices in the same
+/// order, and the per-attribute one is faster (its map is keyed by the position index
+/// alone). A function with `..Default::default()`, so that it builds whichever tobj
+/// features (which add fields) another crate turns on.
 #[allow(clippy::needless_update)]
-fn tobj_options() -> tobj::LoadOptions {
+fn tobj_options(single_index: bool) -> tobj::LoadOptions {
     tobj::LoadOptions {
-        single_index: true,
+        single_index,
         triangulate: false,
         ignore_points: false,
         ignore_lines: false,
@@ -232,7 +235,11 @@ fn run_tobj(
         load_material_libraries(&spec.to_string_lossy(), material_dir, line, &mut warnings)
     };
     let result = catch_unwind(AssertUnwindSafe(|| {
-        tobj::load_obj_buf(&mut text.as_bytes(), &tobj_options(), loader)
+        tobj::load_obj_buf(
+            &mut text.as_bytes(),
+            &tobj_options(found.has_texcoords_or_normals()),
+            loader,
+        )
     }));
     match result {
         Ok(Ok((models, materials))) => {
@@ -244,12 +251,12 @@ fn run_tobj(
         }
         Ok(Err(error)) => Err(parse_error(
             path,
-            locate_tobj_failure(text),
+            locate_tobj_failure(text, found.has_texcoords_or_normals()),
             format!("cannot parse OBJ: {error}"),
         )),
         Err(payload) => Err(parse_error(
             path,
-            locate_tobj_failure(text),
+            locate_tobj_failure(text, found.has_texcoords_or_normals()),
             format!("OBJ parser failed: {}", panic_message(payload.as_ref())),
         )),
     }
@@ -257,8 +264,8 @@ fn run_tobj(
 
 /// Finds the first line at which tobj fails, by bisection over line prefixes (tobj
 /// reports no line). Only runs on the error path, which the scan should make unreachable.
-fn locate_tobj_failure(text: &str) -> usize {
-    let options = tobj_options();
+fn locate_tobj_failure(text: &str, single_index: bool) -> usize {
+    let options = tobj_options(single_index);
     let fails = |end: usize| {
         let prefix = &text.as_bytes()[..end];
         !matches!(

@@ -79,6 +79,11 @@ pub(super) struct Scan<'a> {
 }
 
 impl Scan<'_> {
+    /// Whether the file has `vt` or `vn` lines (tobj must then use one index for all).
+    pub(super) fn has_texcoords_or_normals(&self) -> bool {
+        self.counts[1] > 0 || self.counts[2] > 0
+    }
+
     /// Whether colours must be cut off every `v` line before tobj reads the text.
     pub(super) fn needs_colour_strip(&self) -> bool {
         // A colour that does not parse may have pushed part of itself in tobj.
