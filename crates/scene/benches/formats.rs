@@ -7,8 +7,9 @@
 //!   its bytes plus the `gltf` crate's parse (`gltf::Gltf::from_slice`).
 //!
 //! riss's side is what a user waits for after choosing the file: `import::import_file`,
-//! `Scene::from_imported` (mesh checks, box, BVH build) and one `Scene::pick` through the
-//! sphere's centre. The files are written to the temporary folder first, so they are in
+//! `Scene::from_imported` (mesh checks, box; the BVH of a mesh this big is built by a
+//! background thread) and one `Scene::pick` through the sphere's centre (testing every
+//! triangle while the BVH is not done). The files are written to the temporary folder first, so they are in
 //! the page cache, as a file just saved or opened before is.
 //!
 //! Criterion measures each step; then the benchmark times them again in its own loop
@@ -81,11 +82,25 @@ fn import(path: &Path) -> usize {
         .len()
 }
 
-fn first_pick(path: &Path) -> u32 {
+/// A scene just picked: dropping it waits for its background BVH build, so that the
+/// build does not run on into the next measurement (outside the timed part, see
+/// [`fastest`]).
+struct Picked {
+    scene: Scene,
+}
+
+impl Drop for Picked {
+    fn drop(&mut self) {
+        self.scene.ensure_bvhs();
+    }
+}
+
+fn first_pick(path: &Path) -> Picked {
     let scene =
         Scene::from_imported(import_file(path).expect("import the file")).expect("build the scene");
     let ray = Ray::new(DVec3::new(0.0, 0.0, 10.0), DVec3::NEG_Z).expect("a finite ray");
-    scene.pick(&ray).expect("the sphere is hit").triangle
+    black_box(scene.pick(&ray).expect("the sphere is hit").triangle);
+    Picked { scene }
 }
 
 /// Writes `mesh` as a GLB through riss's own glTF writer.
@@ -101,8 +116,10 @@ fn fastest<T>(runs: usize, mut f: impl FnMut() -> T) -> Duration {
     (0..runs)
         .map(|_| {
             let start = Instant::now();
-            black_box(f());
-            start.elapsed()
+            let out = black_box(f());
+            let took = start.elapsed();
+            drop(out);
+            took
         })
         .min()
         .unwrap_or_default()
@@ -166,7 +183,9 @@ fn main() {
         group.measurement_time(Duration::from_secs(20));
         group.bench_function("floor", |b| b.iter(|| (case.floor)(&case.path)));
         group.bench_function("import", |b| b.iter(|| import(&case.path)));
-        group.bench_function("disk_to_first_pick", |b| b.iter(|| first_pick(&case.path)));
+        group.bench_function("disk_to_first_pick", |b| {
+            b.iter_with_large_drop(|| first_pick(&case.path))
+        });
         group.finish();
     }
     criterion.final_summary();

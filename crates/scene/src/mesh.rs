@@ -1,6 +1,7 @@
 //! Triangle meshes in local coordinates, each with its bounding box and BVH.
 
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::OnceLock;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use glam::{DVec3, Vec3, Vec3A};
 use obvhs::{aabb::Aabb as BvhAabb, cwbvh::CwBvh, ray::Ray as BvhRay};
@@ -12,9 +13,54 @@ use crate::bvh::{build_cwbvh_over, bvh_direction, split_slivers};
 /// Triangles at most this many: a BVH costs more than it saves.
 const BRUTE_FORCE_TRIANGLES: usize = 8;
 
+/// Meshes with more triangles than this get their BVH when first needed (or from a
+/// background build, see [`Mesh::mark_bvh_building`]) rather than when they are made: a
+/// loaded file can be shown and picked before its big meshes' BVHs are done.
+pub(crate) const DEFERRED_BVH_TRIANGLES: usize = 1 << 16;
+
+/// Consecutive triangles per box of the stand-in that picks use while a BVH is being
+/// built: triangles near each other in a file lie near each other in space in most meshes
+/// (exporters write them surface by surface), so a box over each run of them lets a pick
+/// skip most of the mesh; in a mesh without that order it costs little more than testing
+/// every triangle.
+const STAND_IN_RUN: usize = 256;
+
+/// A mesh's BVH: built with the mesh (small meshes) or later, once (big ones).
+#[derive(Default)]
+pub(crate) struct MeshBvh {
+    built: OnceLock<Option<CwBvh>>,
+    /// Set while a background thread builds it: picks meanwhile go through the stand-in
+    /// instead of waiting for it.
+    building: AtomicBool,
+    /// The boxes (padded like the BVH's) of each [`STAND_IN_RUN`] consecutive triangles,
+    /// made by the first pick that needs them.
+    stand_in: OnceLock<Vec<Aabb>>,
+}
+
+impl Clone for MeshBvh {
+    fn clone(&self) -> Self {
+        // A copy's BVH is its own: built already, or built when it needs one.
+        Self {
+            built: self.built.clone(),
+            building: AtomicBool::new(false),
+            stand_in: self.stand_in.clone(),
+        }
+    }
+}
+
+impl MeshBvh {
+    /// A slot holding `bvh`, built.
+    fn holding(bvh: Option<CwBvh>) -> Self {
+        let slot = Self::default();
+        let _ = slot.built.set(bvh);
+        slot
+    }
+}
+
 /// A triangle mesh: f32 positions in local space, triangles as index triples, optional
 /// normals, a colour; with its local bounding box and a BVH built once (refitted when
-/// vertices move, see [`Mesh::move_vertices`]).
+/// vertices move, see [`Mesh::move_vertices`]): with the mesh, or for big meshes when
+/// first needed or in the background.
 #[derive(Clone)]
 pub struct Mesh {
     pub(crate) name: String,
@@ -23,7 +69,7 @@ pub struct Mesh {
     pub(crate) normals: Option<Vec<Vec3>>,
     pub(crate) color: [f32; 4],
     pub(crate) local_aabb: Aabb,
-    pub(crate) bvh: Option<CwBvh>,
+    pub(crate) bvh: MeshBvh,
     pub(crate) revision: u64,
 }
 
@@ -93,7 +139,8 @@ impl Mesh {
     }
 
     /// A mesh from parts already known to be valid (finite positions, indices in range,
-    /// one normal per position): computes its box and builds its BVH.
+    /// one normal per position): computes its box and builds its BVH (or, for a big
+    /// mesh, leaves it for later).
     pub(crate) fn from_valid(
         name: String,
         positions: Vec<Vec3>,
@@ -108,12 +155,80 @@ impl Mesh {
             normals,
             color,
             local_aabb: Aabb::EMPTY,
-            bvh: None,
+            bvh: MeshBvh::default(),
             revision: next_revision(),
         };
         mesh.local_aabb = mesh.used_vertices_box();
-        mesh.bvh = mesh.build_bvh();
+        mesh.reset_bvh();
         mesh
+    }
+
+    /// Builds the BVH anew for the current content: now for small meshes, when first
+    /// needed for big ones.
+    pub(crate) fn reset_bvh(&mut self) {
+        self.bvh = if self.triangles.len() > DEFERRED_BVH_TRIANGLES {
+            MeshBvh::default()
+        } else {
+            MeshBvh::holding(self.build_bvh())
+        };
+    }
+
+    /// Puts `bvh` in place (a refitted tree).
+    pub(crate) fn set_bvh(&mut self, bvh: CwBvh) {
+        self.bvh = MeshBvh::holding(Some(bvh));
+    }
+
+    /// Takes the BVH out if it is built (for refitting), leaving none built.
+    pub(crate) fn take_built_bvh(&mut self) -> Option<CwBvh> {
+        std::mem::take(&mut self.bvh).built.into_inner().flatten()
+    }
+
+    /// The stand-in's run boxes (see [`STAND_IN_RUN`]), made on first use.
+    fn stand_in_boxes(&self) -> &[Aabb] {
+        self.bvh.stand_in.get_or_init(|| {
+            let padding = self.bvh_padding();
+            self.triangles
+                .chunks(STAND_IN_RUN)
+                .map(|run| {
+                    let b = Aabb::from_points(run.iter().flatten().map(|&v| self.vertex(v)));
+                    Aabb::new(b.min - padding, b.max + padding)
+                })
+                .collect()
+        })
+    }
+
+    /// The BVH if it is built already (none for small meshes without one), without
+    /// building it.
+    pub(crate) fn built_bvh(&self) -> Option<&CwBvh> {
+        self.bvh.built.get().and_then(Option::as_ref)
+    }
+
+    /// Whether the BVH is built (or the mesh needs none); false while it waits to be
+    /// built on first use or by a background build.
+    pub fn is_bvh_ready(&self) -> bool {
+        self.bvh.built.get().is_some()
+    }
+
+    /// Builds the BVH now if it is not built yet (waiting for a background build that is
+    /// under way): for benchmarks and tools that want picking at full speed from the
+    /// first ray.
+    pub fn ensure_bvh(&self) {
+        let _ = self.bvh();
+    }
+
+    /// Marks the BVH as being built by another thread, which must then call
+    /// [`Mesh::ensure_bvh`]; until it is done, picks test every triangle rather than wait.
+    /// Does nothing when it is built already.
+    pub(crate) fn mark_bvh_building(&self) {
+        if !self.is_bvh_ready() {
+            self.bvh.building.store(true, Ordering::Release);
+        }
+    }
+
+    /// The background build's end: builds (if no one has) and lifts the mark.
+    pub(crate) fn finish_bvh_building(&self) {
+        self.ensure_bvh();
+        self.bvh.building.store(false, Ordering::Release);
     }
 
     /// The box of the vertices that triangles use.
@@ -207,23 +322,24 @@ impl Mesh {
     /// Whether picking uses a BVH (false for tiny meshes, and for the pathological case of
     /// a BVH deeper than obvhs can traverse).
     pub fn has_bvh(&self) -> bool {
-        self.bvh.is_some()
+        self.bvh().is_some()
     }
 
     /// Number of triangle references in the BVH (0 without one): the triangle count, plus
     /// one for every extra piece a sliver triangle was split into.
     pub fn bvh_reference_count(&self) -> usize {
-        self.bvh.as_ref().map_or(0, |b| b.primitive_indices.len())
+        self.bvh().map_or(0, |b| b.primitive_indices.len())
     }
 
     /// Number of CwBvh nodes (0 without a BVH).
     pub fn bvh_node_count(&self) -> usize {
-        self.bvh.as_ref().map_or(0, |b| b.nodes.len())
+        self.bvh().map_or(0, |b| b.nodes.len())
     }
 
-    /// Bytes held by this mesh (positions, triangles, normals, BVH), for memory reports.
+    /// Bytes held by this mesh (positions, triangles, normals, BVH if built), for memory
+    /// reports.
     pub fn heap_bytes(&self) -> usize {
-        let bvh = self.bvh.as_ref().map_or(0, |b| {
+        let bvh = self.built_bvh().map_or(0, |b| {
             b.nodes.capacity() * size_of::<obvhs::cwbvh::node::CwBvhNode>()
                 + b.primitive_indices.capacity() * 4
         });
@@ -238,9 +354,10 @@ impl Mesh {
         self.positions[index as usize]
     }
 
-    /// The mesh's BVH (none for very small meshes, or when it could not be built safely).
+    /// The mesh's BVH (none for very small meshes, or when it could not be built safely),
+    /// built now if it is not yet (waiting for a background build under way).
     pub(crate) fn bvh(&self) -> Option<&CwBvh> {
-        self.bvh.as_ref()
+        self.bvh.built.get_or_init(|| self.build_bvh()).as_ref()
     }
 
     /// The corners of triangle `triangle` in f64.
@@ -282,12 +399,49 @@ impl Mesh {
         }
         let watertight = WatertightRay::new(ray);
         let mut t_max = t_max;
-        let Some(bvh) = &self.bvh else {
-            for triangle in 0..self.triangles.len() {
-                if let Some(hit) = self.test_triangle(&watertight, triangle, t_max)
-                    && hit.t >= t_min
-                {
-                    t_max = visit(triangle, hit);
+        // While a background thread builds the BVH, every triangle is tested: the same
+        // answer (the caller resolves ties), sooner than waiting.
+        let bvh = match self.bvh.built.get() {
+            Some(built) => built.as_ref(),
+            None if self.bvh.building.load(Ordering::Acquire) => None,
+            None => self.bvh(),
+        };
+        let Some(bvh) = bvh else {
+            if self.triangles.len() <= DEFERRED_BVH_TRIANGLES {
+                for triangle in 0..self.triangles.len() {
+                    if let Some(hit) = self.test_triangle(&watertight, triangle, t_max)
+                        && hit.t >= t_min
+                    {
+                        t_max = visit(triangle, hit);
+                    }
+                }
+                return;
+            }
+            // The stand-in: the runs whose box the ray meets, nearest first, until the
+            // next run's box starts beyond the nearest hit so far (one that starts exactly
+            // there is still tested: ties are the caller's).
+            let mut runs: Vec<(f64, usize)> = self
+                .stand_in_boxes()
+                .iter()
+                .enumerate()
+                .filter_map(|(run, b)| {
+                    b.intersect_ray(ray, t_max)
+                        .filter(|range| range.t_exit >= t_min)
+                        .map(|range| (range.t_enter, run))
+                })
+                .collect();
+            runs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            for (enter, run) in runs {
+                if enter > t_max {
+                    break;
+                }
+                let end = ((run + 1) * STAND_IN_RUN).min(self.triangles.len());
+                for triangle in run * STAND_IN_RUN..end {
+                    if let Some(hit) = self.test_triangle(&watertight, triangle, t_max)
+                        && hit.t >= t_min
+                    {
+                        t_max = visit(triangle, hit);
+                    }
                 }
             }
             return;
@@ -331,4 +485,103 @@ impl Mesh {
 /// [`riss_math::area_weighted_normals`].
 pub fn compute_vertex_normals(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
     riss_math::area_weighted_normals(positions, indices.as_chunks::<3>().0)
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::{DQuat, DVec3, Vec3};
+    use riss_math::Ray;
+
+    use crate::{Scene, Transform};
+
+    use super::{DEFERRED_BVH_TRIANGLES, Mesh};
+
+    /// A bumpy 200 x 200 grid (80,000 triangles: its BVH is deferred), turned a little;
+    /// its triangles row by row, or `shuffled` (no order a stand-in box could use).
+    fn bumpy_grid_scene(shuffled: bool) -> (Scene, std::sync::Arc<Mesh>) {
+        let n = 200u32;
+        let positions = (0..=n)
+            .flat_map(|j| {
+                (0..=n).map(move |i| {
+                    let (x, y) = (i as f32 / n as f32, j as f32 / n as f32);
+                    Vec3::new(x, y, 0.05 * (17.0 * x).sin() * (13.0 * y).cos())
+                })
+            })
+            .collect();
+        let mut triangles: Vec<[u32; 3]> = (0..n)
+            .flat_map(|j| {
+                (0..n).flat_map(move |i| {
+                    let k = j * (n + 1) + i;
+                    [[k, k + 1, k + n + 2], [k, k + n + 2, k + n + 1]]
+                })
+            })
+            .collect();
+        if shuffled {
+            let mut state = 0x5EED_u64;
+            for i in (1..triangles.len()).rev() {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                triangles.swap(i, (state >> 33) as usize % (i + 1));
+            }
+        }
+        let indices: Vec<u32> = triangles.into_iter().flatten().collect();
+        let mesh = Mesh::new("grid", positions, &indices, None, [1.0; 4]).unwrap();
+        assert!(mesh.triangle_count() > DEFERRED_BVH_TRIANGLES);
+        let mut scene = Scene::new();
+        let id = scene.add_mesh(mesh);
+        let turned = Transform {
+            translation: DVec3::new(0.2, -0.1, 0.3),
+            rotation: DQuat::from_rotation_x(0.3),
+            scale: DVec3::ONE,
+        };
+        scene.add_node(None, "grid", turned, Some(id)).unwrap();
+        let mesh = scene.mesh_arc(id).unwrap();
+        (scene, mesh)
+    }
+
+    #[test]
+    fn picks_while_the_bvh_is_being_built_agree_with_it() {
+        for shuffled in [false, true] {
+            picks_during_the_build_agree_with_the_bvh(shuffled);
+        }
+    }
+
+    fn picks_during_the_build_agree_with_the_bvh(shuffled: bool) {
+        let (scene, mesh) = bumpy_grid_scene(shuffled);
+        assert!(!mesh.is_bvh_ready(), "a big mesh defers its BVH");
+        mesh.mark_bvh_building();
+        // Rays down onto the grid, through vertices and edges too (ties).
+        let rays: Vec<Ray> = (0..400)
+            .map(|k| {
+                let (i, j) = (k % 20, k / 20);
+                let at = DVec3::new(
+                    0.25 + 0.9 * i as f64 / 19.0,
+                    -0.05 + 0.85 * j as f64 / 19.0,
+                    2.0,
+                );
+                Ray::new(at, DVec3::new(0.01 * (k % 7) as f64, 0.0, -1.0)).unwrap()
+            })
+            .collect();
+        let meanwhile: Vec<_> = rays.iter().map(|r| scene.pick(r)).collect();
+        assert!(
+            !mesh.is_bvh_ready(),
+            "picks during the build do not build it"
+        );
+        assert!(meanwhile.iter().filter(|h| h.is_some()).count() > 300);
+        mesh.finish_bvh_building();
+        assert!(mesh.is_bvh_ready() && mesh.has_bvh());
+        let afterwards: Vec<_> = rays.iter().map(|r| scene.pick(r)).collect();
+        assert_eq!(meanwhile, afterwards);
+    }
+
+    #[test]
+    fn a_deferred_bvh_is_built_on_first_use_when_no_thread_builds_it() {
+        let (scene, mesh) = bumpy_grid_scene(false);
+        assert!(!mesh.is_bvh_ready());
+        let ray = Ray::new(DVec3::new(0.7, 0.4, 2.0), DVec3::NEG_Z).unwrap();
+        assert!(scene.pick(&ray).is_some());
+        assert!(mesh.is_bvh_ready(), "the first pick built it");
+        assert!(mesh.bvh_reference_count() >= mesh.triangle_count());
+    }
 }

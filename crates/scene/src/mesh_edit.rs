@@ -255,9 +255,10 @@ impl Mesh {
                 }
             }
         }
+        // Built now if it waits to be (a deferred one would otherwise be built between
+        // planning and applying, and its stale nodes missed).
         let stale_nodes = self
-            .bvh
-            .as_ref()
+            .bvh()
             .map(|bvh| stale_nodes(bvh, |t| moved_triangles.contains(t)))
             .unwrap_or_default();
         VertexMove {
@@ -326,7 +327,7 @@ impl Mesh {
             }
         }
         self.local_aabb = plan.still_box.union(&moved_box);
-        let refitted = match self.bvh.take() {
+        let refitted = match self.take_built_bvh() {
             Some(mut bvh) => {
                 let ok = refit_cwbvh_nodes(&mut bvh, &plan.stale_nodes, |t| {
                     self.triangle_box(t as usize, plan.padding)
@@ -335,7 +336,10 @@ impl Mesh {
             }
             None => None,
         };
-        self.bvh = refitted.or_else(|| self.build_bvh());
+        match refitted {
+            Some(bvh) => self.set_bvh(bvh),
+            None => self.reset_bvh(),
+        }
         self.revision = next_revision();
         Ok(())
     }
@@ -344,13 +348,13 @@ impl Mesh {
     /// worth it when a refitted tree's measure has grown well past the built one's.
     /// 0 without a BVH.
     pub fn bvh_area(&self) -> f64 {
-        self.bvh.as_ref().map_or(0.0, cwbvh_area)
+        self.bvh().map_or(0.0, cwbvh_area)
     }
 
     /// Builds the BVH anew for the current positions (a refitted tree picks more slowly
     /// the further vertices moved; the editor rebuilds when a vertex move is confirmed).
     pub fn rebuild_bvh(&mut self) {
-        self.bvh = self.build_bvh();
+        self.reset_bvh();
     }
 
     /// Renames the mesh.

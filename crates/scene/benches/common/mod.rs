@@ -333,16 +333,18 @@ pub fn flatten(scene: &Scene) -> TriMesh {
     merged
 }
 
-/// A riss mesh (with its BVH) from generated data.
+/// A riss mesh (with its BVH, built now even for a big mesh) from generated data.
 pub fn riss_mesh(name: &str, mesh: &TriMesh) -> Mesh {
-    Mesh::new(
+    let mesh = Mesh::new(
         name,
         mesh.positions.clone(),
         &mesh.indices,
         None,
         [0.8, 0.8, 0.8, 1.0],
     )
-    .expect("valid mesh")
+    .expect("valid mesh");
+    mesh.ensure_bvh();
+    mesh
 }
 
 /// A scene with the mesh in one root node, identity transform.

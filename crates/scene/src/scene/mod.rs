@@ -268,7 +268,49 @@ impl Scene {
             ids.push(id);
         }
         scene.refresh_all();
+        scene.build_deferred_bvhs_in_background();
         Ok(scene)
+    }
+
+    /// Builds every mesh BVH that is not built yet, waiting for background builds under
+    /// way: for benchmarks and tools that want picking at full speed from the first ray.
+    pub fn ensure_bvhs(&self) {
+        for mesh in &self.meshes {
+            mesh.ensure_bvh();
+        }
+    }
+
+    /// Starts one background thread that builds the BVHs that big meshes leave for later
+    /// (largest first), so that a loaded file can be shown and picked at once: until a
+    /// mesh's BVH is done, picks on it test every triangle.
+    fn build_deferred_bvhs_in_background(&self) {
+        let mut waiting: Vec<Arc<Mesh>> = self
+            .meshes
+            .iter()
+            .filter(|m| !m.is_bvh_ready())
+            .cloned()
+            .collect();
+        if waiting.is_empty() {
+            return;
+        }
+        waiting.sort_by_key(|m| std::cmp::Reverse(m.triangle_count()));
+        for mesh in &waiting {
+            mesh.mark_bvh_building();
+        }
+        let started = std::thread::Builder::new().name("riss-bvh".into()).spawn({
+            let waiting = waiting.clone();
+            move || {
+                for mesh in waiting {
+                    mesh.finish_bvh_building();
+                }
+            }
+        });
+        if started.is_err() {
+            // No thread to spare: build here, as without deferral.
+            for mesh in waiting {
+                mesh.finish_bvh_building();
+            }
+        }
     }
 
     fn insert_node(
