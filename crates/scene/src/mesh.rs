@@ -173,6 +173,11 @@ impl Mesh {
         };
     }
 
+    /// Builds the BVH anew for the current content, now, whatever the mesh's size.
+    pub(crate) fn build_bvh_now(&mut self) {
+        self.bvh = MeshBvh::holding(self.build_bvh());
+    }
+
     /// Puts `bvh` in place (a refitted tree).
     pub(crate) fn set_bvh(&mut self, bvh: CwBvh) {
         self.bvh = MeshBvh::holding(Some(bvh));

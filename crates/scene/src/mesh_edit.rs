@@ -354,7 +354,7 @@ impl Mesh {
     /// Builds the BVH anew for the current positions (a refitted tree picks more slowly
     /// the further vertices moved; the editor rebuilds when a vertex move is confirmed).
     pub fn rebuild_bvh(&mut self) {
-        self.reset_bvh();
+        self.build_bvh_now();
     }
 
     /// Renames the mesh.
