@@ -238,10 +238,18 @@ impl Mesh {
 
     /// The box of the vertices that triangles use.
     pub(crate) fn used_vertices_box(&self) -> Aabb {
+        // Used vertices marked first, then one pass along the positions: a gather per
+        // triangle corner costs several times more on a big mesh.
+        let mut used = vec![false; self.positions.len()];
+        for &v in self.triangles.as_flattened() {
+            used[v as usize] = true;
+        }
         Aabb::from_points(
-            self.triangles
+            self.positions
                 .iter()
-                .flat_map(|t| t.iter().map(|&i| self.positions[i as usize])),
+                .zip(&used)
+                .filter(|&(_, &is_used)| is_used)
+                .map(|(p, _)| *p),
         )
     }
 
@@ -578,6 +586,22 @@ mod tests {
         assert!(mesh.is_bvh_ready() && mesh.has_bvh());
         let afterwards: Vec<_> = rays.iter().map(|r| scene.pick(r)).collect();
         assert_eq!(meanwhile, afterwards);
+    }
+
+    #[test]
+    fn the_box_holds_the_vertices_triangles_use_and_no_other() {
+        let positions = vec![
+            Vec3::new(1.0, 2.0, 3.0),
+            Vec3::new(1e6, -1e6, 5.0), // used by no triangle
+            Vec3::new(-1.0, 0.5, 3.0),
+            Vec3::new(0.0, 4.0, -2.0),
+        ];
+        let mesh = Mesh::new("t", positions, &[0, 2, 3], None, [1.0; 4]).unwrap();
+        let b = mesh.local_aabb();
+        assert_eq!(
+            (b.min, b.max),
+            (Vec3::new(-1.0, 0.5, -2.0), Vec3::new(1.0, 4.0, 3.0))
+        );
     }
 
     #[test]
