@@ -420,14 +420,18 @@ impl Mesh {
             None => self.bvh(),
         };
         let Some(bvh) = bvh else {
-            if self.triangles.len() <= DEFERRED_BVH_TRIANGLES {
-                for triangle in 0..self.triangles.len() {
-                    if let Some(hit) = self.test_triangle(&watertight, triangle, t_max)
+            // Every triangle of `range`, each hit handed to `visit`.
+            let mut test_range = |range: std::ops::Range<usize>, t_max: &mut f64| {
+                for triangle in range {
+                    if let Some(hit) = self.test_triangle(&watertight, triangle, *t_max)
                         && hit.t >= t_min
                     {
-                        t_max = visit(triangle, hit);
+                        *t_max = visit(triangle, hit);
                     }
                 }
+            };
+            if self.triangles.len() <= DEFERRED_BVH_TRIANGLES {
+                test_range(0..self.triangles.len(), &mut t_max);
                 return;
             }
             // The stand-in: the runs whose box the ray meets, nearest first, until the
@@ -449,13 +453,7 @@ impl Mesh {
                     break;
                 }
                 let end = ((run + 1) * STAND_IN_RUN).min(self.triangles.len());
-                for triangle in run * STAND_IN_RUN..end {
-                    if let Some(hit) = self.test_triangle(&watertight, triangle, t_max)
-                        && hit.t >= t_min
-                    {
-                        t_max = visit(triangle, hit);
-                    }
-                }
+                test_range(run * STAND_IN_RUN..end, &mut t_max);
             }
             return;
         };
