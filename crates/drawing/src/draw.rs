@@ -44,7 +44,8 @@ pub struct Polyline {
     pub node: NodeId,
     /// Its path (`assembly/arm`).
     pub path: String,
-    /// 0 for visible lines; otherwise how many surfaces lie in front (hidden).
+    /// 0 for visible lines; otherwise how many faces lie in front (hidden): of a closed
+    /// part only those turned towards the viewer, one for each of its walls in front.
     pub hidden_by: u32,
     /// The points in view units (the view's x and y before the drawing's scale).
     pub points: Vec<DVec2>,
@@ -126,8 +127,9 @@ pub fn draw_view_cached(
     );
     let to_view = |p: DVec3| projection.project(p);
     let clips: Vec<SectionPlane> = section.into_iter().chain(near).collect();
-    let occluders = Occluders::new(scene, &to_view, &clips);
+    let occluders = Occluders::new(scene, &to_view, &clips, projection.viewer(), cache);
     let epsilon = occluders.epsilon;
+    let shortest = 100.0 * epsilon;
     // Each line's pieces: (node, hidden_by, view a, view b, world a, world b).
     let pieces: Vec<Piece> = lines
         .par_chunks(LINES_PER_TASK)
@@ -138,7 +140,9 @@ pub fn draw_view_cached(
             run.iter()
                 .zip(segments)
                 .zip(classified)
+                .filter(move |((_, (a, b)), _)| (*b - *a).truncate().length() > epsilon)
                 .flat_map(move |((line, (a, b)), pieces)| {
+                    let pieces = absorb_short(pieces, (b - a).truncate().length(), shortest);
                     pieces.into_iter().map(move |(t0, t1, count)| {
                         let at = |t: f64| {
                             if t == 0.0 {
@@ -156,7 +160,6 @@ pub fn draw_view_cached(
                 })
         })
         .filter(|p| options.hidden || p.1 == 0)
-        .filter(|p| (p.3 - p.2).truncate().length() > 100.0 * epsilon)
         .collect();
     // Pieces that coincide on the sheet (parts touching along an edge, an edge seen
     // exactly behind another) once: the one nearest the viewer, the first of equals (by
@@ -209,6 +212,38 @@ pub fn draw_view_cached(
         polylines,
         bounds,
     }
+}
+
+/// The pieces (t0, t1, count) of a line `length` long on the sheet with every piece
+/// shorter than `shortest` taken into the piece before it (the first into the one after),
+/// so that a line keeps no slivers of visibility and no gaps; a line shorter than that
+/// altogether is one piece, of the count of its longest.
+fn absorb_short(pieces: Vec<(f64, f64, u32)>, length: f64, shortest: f64) -> Vec<(f64, f64, u32)> {
+    let short = |p: &(f64, f64, u32)| (p.1 - p.0) * length < shortest;
+    if length < shortest {
+        let longest = pieces
+            .iter()
+            .max_by(|x, y| (x.1 - x.0).total_cmp(&(y.1 - y.0)))
+            .map_or(0, |p| p.2);
+        return vec![(0.0, 1.0, longest)];
+    }
+    let mut out: Vec<(f64, f64, u32)> = Vec::with_capacity(pieces.len());
+    for piece in pieces {
+        let alone = out.len() == 1;
+        let Some(last) = out.last_mut() else {
+            out.push(piece);
+            continue;
+        };
+        if alone && short(last) {
+            // A short first piece is taken into the one after it.
+            *last = (last.0, piece.1, piece.2);
+        } else if short(&piece) || last.2 == piece.2 {
+            last.1 = piece.1;
+        } else {
+            out.push(piece);
+        }
+    }
+    out
 }
 
 /// A piece of a line: (node, hidden_by, view a, view b, world a, world b).

@@ -1,13 +1,14 @@
 //! Exact hidden lines in view space (x, y on the sheet, z the depth away from the viewer):
 //! every line is split where its visibility can change (where it crosses a projected
-//! triangle edge or pierces a triangle) and each piece is counted the triangles in front
-//! of it, found through a BVH over the projected triangles.
+//! triangle edge or passes behind a triangle's plane) and each piece is counted the
+//! triangles in front of it, found through a BVH over the projected triangles (of closed
+//! parts only those turned towards the viewer).
 
 use glam::{DVec2, DVec3, Vec2, Vec3};
 use rayon::prelude::*;
 use riss_scene::{BoxTree, Scene, boxes_overlap};
 
-use crate::lines::SectionPlane;
+use crate::lines::{EdgeCache, SectionPlane, Viewer};
 
 /// The most chunks of lines that share one occluder query.
 const RUN_LENGTH: usize = 32;
@@ -33,23 +34,30 @@ pub(crate) struct Occluders {
     /// (about 6e-8 relative): parts designed to touch meet only to that precision, and
     /// must not hide each other's edges.
     pub(crate) epsilon: f64,
+    /// The rounding of view-space arithmetic on coordinates as large as the content's.
+    rounding: f64,
 }
 
 impl Occluders {
     /// Every shown triangle of `scene` mapped to view space by `to_view` (and cut by the
     /// `clips` planes, world space: a section, a perspective view's near plane). Triangles
-    /// that project to no area are left out: seen edge-on they hide nothing.
+    /// that project to no area are left out: seen edge-on they hide nothing. So are the
+    /// faces of closed parts (`parts`: the meshes' edges) turned away from `viewer`, where
+    /// no clip cuts the mesh: whatever such a face hides, a nearer face of the same part
+    /// turned towards the viewer hides too (a ray into a closed part leaves it again).
     pub(crate) fn new(
         scene: &Scene,
         to_view: &(dyn Fn(DVec3) -> DVec3 + Sync),
         clips: &[SectionPlane],
+        viewer: Viewer,
+        parts: &EdgeCache,
     ) -> Self {
         let mut triangles = Vec::new();
         for (_, node) in scene.nodes() {
             if !node.effectively_visible() || node.local_from_world().is_none() {
                 continue;
             }
-            let Some(mesh) = node.mesh().and_then(|m| scene.mesh(m)) else {
+            let Some((mesh_id, mesh)) = node.mesh().and_then(|m| Some((m, scene.mesh(m)?))) else {
                 continue;
             };
             let world = node.world_from_local();
@@ -66,20 +74,43 @@ impl Occluders {
                 .map(|&p| to_view(p))
                 .collect();
             let corners = |tri: &[u32; 3], of: &[DVec3]| tri.map(|v| of[v as usize]);
-            match clips {
-                [] => triangles.par_extend(
+            let uncut = clips
+                .iter()
+                .all(|plane| world_positions.iter().all(|&p| plane.distance(p) >= 0.0));
+            // A mirroring transform turns the corners' order around.
+            let handedness = world.matrix3.determinant().signum();
+            let outward = parts.get(mesh_id).map(|edges| edges.outward());
+            let turned_away = |t: usize, tri: &[u32; 3]| {
+                let Some(side) = outward.map(|o| o[t]).filter(|&side| side != 0) else {
+                    return false;
+                };
+                let [a, b, c] = corners(tri, &world_positions);
+                let normal = (b - a).cross(c - a) * (f64::from(side) * handedness);
+                let reach = match viewer {
+                    Viewer::Direction(_) => 1.0,
+                    Viewer::Eye(eye) => (a - eye).length(),
+                };
+                // Clearly turned away only: a face nearly edge-on stays (its facing is
+                // the least certain, and it costs little).
+                viewer.facing(normal, a) > 1e-9 * normal.length() * reach
+            };
+            if uncut {
+                triangles.par_extend(
                     mesh.triangles()
                         .par_iter()
+                        .enumerate()
                         .with_min_len(4096)
-                        .map(|tri| corners(tri, &view_positions)),
-                ),
-                planes => triangles.par_extend(
+                        .filter(|&(t, tri)| !turned_away(t, tri))
+                        .map(|(_, tri)| corners(tri, &view_positions)),
+                );
+            } else {
+                triangles.par_extend(
                     mesh.triangles()
                         .par_iter()
                         .with_min_len(4096)
                         .flat_map_iter(|tri| {
                             let mut kept = vec![corners(tri, &world_positions)];
-                            for plane in planes {
+                            for plane in clips {
                                 kept = kept
                                     .into_iter()
                                     .flat_map(|t| plane.clip_triangle(t))
@@ -87,7 +118,7 @@ impl Occluders {
                             }
                             kept.into_iter().map(|t| t.map(to_view))
                         }),
-                ),
+                );
             }
         }
         let extent = view_extent(&triangles);
@@ -141,13 +172,15 @@ impl Occluders {
             triangles,
             strips,
             epsilon,
+            rounding: 64.0 * f64::EPSILON * extent,
             chunk_length: (4.0 * typical).max(size / 256.0).max(epsilon * 1e3),
         }
     }
 
     /// Whether triangle `t` lies in front of view-space point `p`: covers it on the sheet
     /// (its outline included) and is nearer by more than the tolerance.
-    fn hides(&self, t: &[DVec3; 3], p: DVec3) -> bool {
+    fn hides(&self, i: usize, p: DVec3) -> bool {
+        let t = &self.triangles[i];
         let q = p.truncate();
         let [a, b, c] = t.map(|v| v.truncate());
         let area = (b - a).perp_dot(c - a);
@@ -159,36 +192,19 @@ impl Occluders {
             sign * d.perp_dot(q - u) / d.length()
         };
         let d = [distance(0), distance(1), distance(2)];
-        // On the outline counts as covered: an edge seen exactly along the outline of a
-        // nearer face is behind it (a ray from it to the viewer grazes that face's edge);
-        // the depth test keeps a face's own edges and coplanar neighbours visible.
-        let eps = self.epsilon;
-        let depth = if d.iter().all(|&x| x > eps) {
-            let w_a = (b - q).perp_dot(c - q) / area;
-            let w_b = (c - q).perp_dot(a - q) / area;
-            w_a * t[0].z + w_b * t[1].z + (1.0 - w_a - w_b) * t[2].z
-        } else {
-            // Near or on the outline: within the tolerance of one of the three edges (as
-            // segments, not lines, which run on far past a sharp corner), at that edge's
-            // depth there (barycentric depth extrapolates wildly for faces seen nearly
-            // edge-on).
-            let mut nearest: Option<(f64, f64)> = None;
-            for k in 0..3 {
-                let (u, v) = (t[k], t[(k + 1) % 3]);
-                let e = (v - u).truncate();
-                let s = ((q - u.truncate()).dot(e) / e.length_squared()).clamp(0.0, 1.0);
-                let on = u + (v - u) * s;
-                let gap = (on.truncate() - q).length();
-                if nearest.is_none_or(|(g, _)| gap < g) {
-                    nearest = Some((gap, on.z));
-                }
-            }
-            match nearest {
-                Some((gap, z)) if gap <= eps || d.iter().all(|&x| x >= 0.0) => z,
-                _ => return false,
-            }
-        };
-        depth < p.z - eps
+        // Covered: inside, or outside by no more than rounding (two faces test the edge
+        // they share in their own arithmetic, and a point exactly on it must not slip
+        // between them). Not by the tolerance: an edge-on face as thin as the tolerance
+        // lies between a part's silhouette and the face beyond it, which would hide the
+        // silhouette all along a sliver. The depth test keeps a face's own edges and
+        // coplanar neighbours visible.
+        if d.iter().any(|&x| x < -self.rounding) {
+            return false;
+        }
+        let w_a = (b - q).perp_dot(c - q) / area;
+        let w_b = (c - q).perp_dot(a - q) / area;
+        let depth = w_a * t[0].z + w_b * t[1].z + (1.0 - w_a - w_b) * t[2].z;
+        depth < p.z - self.epsilon
     }
 
     /// The pieces of each view-space segment `(a, b)`: (t0, t1, triangles in front),
@@ -343,7 +359,11 @@ impl Occluders {
                     cuts.push(along);
                 }
             }
-            if let Some(s) = plane_crossing(t, a, b) {
+            // Where the face comes nearer than the segment by the tolerance, from which
+            // on it hides it (not where the two pierce: nearly parallel, they part by the
+            // tolerance only far from there).
+            let nearer = DVec3::new(0.0, 0.0, self.epsilon);
+            if let Some(s) = plane_crossing(t, a - nearer, b - nearer) {
                 cuts.push(s);
             }
         }
@@ -365,10 +385,7 @@ impl Occluders {
             }
             active.retain(|&(end, _)| end >= m);
             let mid = a + (b - a) * m;
-            let count = active
-                .iter()
-                .filter(|&&(_, i)| self.hides(&self.triangles[i], mid))
-                .count() as u32;
+            let count = active.iter().filter(|&&(_, i)| self.hides(i, mid)).count() as u32;
             match pieces.last_mut() {
                 Some(last) if last.2 == count => last.1 = t1,
                 _ => pieces.push((t0, t1, count)),
@@ -626,7 +643,13 @@ mod tests {
         for view in [DrawingView::Front, DrawingView::Isometric] {
             let projection = view.projection(&scene);
             let to_view = |p: DVec3| projection.project(p);
-            let occluders = Occluders::new(&scene, &to_view, &[]);
+            let occluders = Occluders::new(
+                &scene,
+                &to_view,
+                &[],
+                projection.viewer(),
+                &EdgeCache::new(),
+            );
             let segments: Vec<(DVec3, DVec3)> =
                 extract_lines(&scene, projection.viewer(), &LineOptions::default())
                     .iter()
@@ -682,5 +705,50 @@ mod tests {
             met > 1000 && narrowed > 1000,
             "{met} met, {narrowed} narrowed"
         );
+    }
+
+    /// A unit cube (counter-clockwise seen from outside), or the cube without its last
+    /// triangle (open).
+    fn cube(open: bool) -> Mesh {
+        let positions: Vec<Vec3> = (0..8)
+            .map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32))
+            .collect();
+        let mut indices = vec![
+            0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4,
+            6, 1, 3, 5, 3, 7, 5,
+        ];
+        if open {
+            indices.truncate(33);
+        }
+        Mesh::new("cube", positions, &indices, None, [1.0; 4]).unwrap()
+    }
+
+    /// How many triangles of `mesh`, shown by one node with `scale`, occlude in the
+    /// isometric view.
+    fn occluder_count(mesh: Mesh, scale: DVec3) -> usize {
+        let mut scene = Scene::new();
+        let id = scene.add_mesh(mesh);
+        let t = Transform {
+            scale,
+            ..Transform::IDENTITY
+        };
+        scene.add_node(None, "part", t, Some(id)).unwrap();
+        let projection = DrawingView::Isometric.projection(&scene);
+        let to_view = |p: DVec3| projection.project(p);
+        let mut parts = EdgeCache::new();
+        parts.edges(id, scene.mesh(id).unwrap());
+        Occluders::new(&scene, &to_view, &[], projection.viewer(), &parts)
+            .triangles
+            .len()
+    }
+
+    #[test]
+    fn closed_parts_keep_only_the_faces_turned_towards_the_viewer() {
+        // Three faces of a cube are seen from an isometric view, each of two triangles.
+        assert_eq!(occluder_count(cube(false), DVec3::ONE), 6);
+        // Mirrored, its corners run the other way round, and so does its volume.
+        assert_eq!(occluder_count(cube(false), DVec3::new(-1.0, 1.0, 1.0)), 6);
+        // An open part hides with every face.
+        assert_eq!(occluder_count(cube(true), DVec3::ONE), 11);
     }
 }

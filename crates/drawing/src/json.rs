@@ -12,7 +12,8 @@ pub struct PieceJson {
     pub view: &'static str,
     /// `visible` or `hidden`.
     pub class: &'static str,
-    /// For hidden pieces, how many surfaces lie in front (0 for visible ones).
+    /// For hidden pieces, how many faces lie in front (of a closed part only those turned
+    /// towards the viewer); 0 for visible ones.
     pub hidden_by: u32,
     /// The node's path.
     pub node: String,

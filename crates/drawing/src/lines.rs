@@ -150,6 +150,9 @@ pub(crate) struct MeshEdges {
     /// The triangles of edge `e`: `triangles[start[e]..start[e + 1]]`.
     start: Vec<u32>,
     triangles: Vec<u32>,
+    /// Per triangle, +1 or -1 where it belongs to a closed part (see [`part_orientations`]),
+    /// 0 elsewhere.
+    outward: Vec<i8>,
 }
 
 impl MeshEdges {
@@ -162,6 +165,9 @@ impl MeshEdges {
                 first_of[w as usize] = v as u32;
             }
         }
+        // (lower welded vertex, higher, triangle << 1 | whether it runs from higher to
+        // lower). Triangle numbers fit in 31 bits: 2^31 triangles take 24 GiB of indices
+        // alone.
         let mut half: Vec<(u32, u32, u32)> = Vec::with_capacity(mesh.triangle_count() * 3);
         for (t, tri) in mesh.triangles().iter().enumerate() {
             let w = tri.map(|v| ids[v as usize]);
@@ -174,29 +180,109 @@ impl MeshEdges {
             }
             for k in 0..3 {
                 let (x, y) = (w[k], w[(k + 1) % 3]);
-                half.push((x.min(y), x.max(y), t as u32));
+                half.push((x.min(y), x.max(y), (t as u32) << 1 | u32::from(x > y)));
             }
         }
         half.par_sort_unstable();
         let mut ends = Vec::new();
         let mut start = Vec::new();
         let mut triangles = Vec::with_capacity(half.len());
-        let mut previous = None;
-        for &(a, b, t) in &half {
-            if previous != Some((a, b)) {
-                previous = Some((a, b));
-                ends.push([first_of[a as usize], first_of[b as usize]]);
-                start.push(triangles.len() as u32);
-            }
-            triangles.push(t);
+        for same in half.chunk_by(|x, y| (x.0, x.1) == (y.0, y.1)) {
+            ends.push([first_of[same[0].0 as usize], first_of[same[0].1 as usize]]);
+            start.push(triangles.len() as u32);
+            triangles.extend(same.iter().map(|h| h.2 >> 1));
         }
         start.push(triangles.len() as u32);
+        let outward = part_orientations(mesh, &half);
         Self {
             ends,
             start,
             triangles,
+            outward,
         }
     }
+
+    /// Per triangle, +1 or -1 where it belongs to a closed part, 0 elsewhere.
+    pub(crate) fn outward(&self) -> &[i8] {
+        &self.outward
+    }
+}
+
+/// Per triangle of `mesh`, given its sorted half edges (as [`MeshEdges::of`] makes them):
+/// +1 where the triangle belongs to a closed part whose corners run counter-clockwise seen
+/// from outside (a positive volume), -1 where they run clockwise (a negative one), and 0
+/// where its part is open (an edge of it used by one triangle, by three or more, or twice
+/// in the same direction) or encloses no volume to judge by.
+///
+/// A part is a set of triangles joined through edges each used exactly twice, in opposite
+/// directions. Where a line lies behind such a part, a ray from it to the viewer that
+/// crosses a face turned away from the viewer (entering the part) leaves it again through
+/// a nearer face turned towards the viewer: only those need to be tested as occluders.
+fn part_orientations(mesh: &Mesh, half: &[(u32, u32, u32)]) -> Vec<i8> {
+    let count = mesh.triangle_count();
+    // Union-find over triangles, joined through the edges that keep a part closed.
+    let mut parent: Vec<u32> = (0..count as u32).collect();
+    fn root(parent: &mut [u32], mut t: u32) -> u32 {
+        while parent[t as usize] != t {
+            let up = parent[parent[t as usize] as usize];
+            parent[t as usize] = up;
+            t = up;
+        }
+        t
+    }
+    let mut used = vec![false; count];
+    let mut open = vec![false; count];
+    for same in half.chunk_by(|x, y| (x.0, x.1) == (y.0, y.1)) {
+        for h in same {
+            used[(h.2 >> 1) as usize] = true;
+        }
+        match same {
+            [x, y] if (x.2 & 1) != (y.2 & 1) => {
+                let (a, b) = (root(&mut parent, x.2 >> 1), root(&mut parent, y.2 >> 1));
+                if a != b {
+                    parent[a.max(b) as usize] = a.min(b);
+                }
+            }
+            _ => {
+                for h in same {
+                    open[(h.2 >> 1) as usize] = true;
+                }
+            }
+        }
+    }
+    // Per part (its root): open or not, its signed volume (six times, from its root
+    // triangle's first corner: near the part, so that far-off coordinates do not cancel
+    // it away) and the sum of the terms' sizes.
+    let mut volume = vec![0.0f64; count];
+    let mut size = vec![0.0f64; count];
+    let mut part_open = vec![false; count];
+    let roots: Vec<u32> = (0..count as u32).map(|t| root(&mut parent, t)).collect();
+    for t in 0..count {
+        if !used[t] {
+            continue;
+        }
+        let r = roots[t] as usize;
+        part_open[r] |= open[t];
+        let origin = mesh.triangle_vertices(r)[0];
+        let [a, b, c] = mesh.triangle_vertices(t).map(|p| p - origin);
+        let term = a.dot(b.cross(c));
+        volume[r] += term;
+        size[r] += term.abs();
+    }
+    (0..count)
+        .map(|t| {
+            let r = roots[t] as usize;
+            // The volume's rounding is far below a millionth of its terms' sizes; a part
+            // flatter than that (two faces back to back) has no outside to tell.
+            if !used[t] || part_open[r] || volume[r].abs() <= 1e-6 * size[r] {
+                0
+            } else if volume[r] > 0.0 {
+                1
+            } else {
+                -1
+            }
+        })
+        .collect()
 }
 
 /// The welded edges of meshes, kept across the views of one sheet (they do not depend on
@@ -208,6 +294,16 @@ impl EdgeCache {
     /// An empty cache.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// The edges of `mesh` (made and kept on first use).
+    pub(crate) fn edges(&mut self, id: MeshId, mesh: &Mesh) -> &MeshEdges {
+        self.0.entry(id).or_insert_with(|| MeshEdges::of(mesh))
+    }
+
+    /// The edges of a mesh made earlier, if any.
+    pub(crate) fn get(&self, id: MeshId) -> Option<&MeshEdges> {
+        self.0.get(&id)
     }
 }
 
@@ -232,7 +328,6 @@ pub fn extract_lines_cached(
     options: &LineOptions,
     cache: &mut EdgeCache,
 ) -> Vec<Line> {
-    let edges_of = &mut cache.0;
     let mut out = Vec::new();
     let cos_crease = options.crease_degrees.clamp(0.0, 180.0).to_radians().cos();
     for (id, node) in scene.nodes() {
@@ -246,9 +341,7 @@ pub fn extract_lines_cached(
         if node.local_from_world().is_none() {
             continue;
         }
-        let edges = edges_of
-            .entry(mesh_id)
-            .or_insert_with(|| MeshEdges::of(mesh));
+        let edges = cache.edges(mesh_id, mesh);
         let world = node.world_from_local();
         out.extend(node_lines(id, mesh, edges, &world, viewer, cos_crease));
         if let Some(plane) = &options.section {
@@ -339,4 +432,89 @@ fn node_lines(
             })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use super::*;
+
+    /// A unit cube's 12 triangles (counter-clockwise seen from outside), its corners
+    /// moved by `offset`, each triangle with its own three vertices (as STL repeats them).
+    fn cube(offset: Vec3, inside_out: bool) -> (Vec<Vec3>, Vec<u32>) {
+        let corner = |i: u32| {
+            Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32) + offset
+        };
+        let faces: [[u32; 3]; 12] = [
+            [0, 2, 1],
+            [1, 2, 3],
+            [4, 5, 6],
+            [5, 7, 6],
+            [0, 1, 4],
+            [1, 5, 4],
+            [2, 6, 3],
+            [3, 6, 7],
+            [0, 4, 2],
+            [2, 4, 6],
+            [1, 3, 5],
+            [3, 7, 5],
+        ];
+        let mut positions = Vec::new();
+        for f in faces {
+            let f = if inside_out { [f[0], f[2], f[1]] } else { f };
+            positions.extend(f.map(corner));
+        }
+        let indices = (0..positions.len() as u32).collect();
+        (positions, indices)
+    }
+
+    fn outward(positions: Vec<Vec3>, indices: &[u32]) -> Vec<i8> {
+        let mesh = Mesh::new("parts", positions, indices, None, [1.0; 4]).unwrap();
+        MeshEdges::of(&mesh).outward().to_vec()
+    }
+
+    #[test]
+    fn closed_parts_get_the_sign_of_their_volume_and_open_ones_none() {
+        let (p, i) = cube(Vec3::ZERO, false);
+        assert_eq!(outward(p, &i), vec![1; 12]);
+        let (p, i) = cube(Vec3::ZERO, true);
+        assert_eq!(outward(p, &i), vec![-1; 12]);
+        // One face gone: the part is open.
+        let (p, mut i) = cube(Vec3::ZERO, false);
+        i.truncate(33);
+        assert_eq!(outward(p, &i), vec![0; 11]);
+        // A cube with one triangle turned around: closed, but not consistently.
+        let (p, mut i) = cube(Vec3::ZERO, false);
+        i.swap(0, 1);
+        assert_eq!(outward(p, &i), vec![0; 12]);
+    }
+
+    #[test]
+    fn each_part_of_a_mesh_is_judged_on_its_own() {
+        // Far from the origin (the volume is taken near each part), one inside out, one
+        // open, one a square sheet with both sides (closed, but enclosing nothing).
+        let (mut p, mut i) = cube(Vec3::splat(1000.0), false);
+        let (q, j) = cube(Vec3::new(1003.0, 1000.0, 1000.0), true);
+        let base = p.len() as u32;
+        p.extend(q);
+        i.extend(j.iter().map(|&k| k + base));
+        let (q, j) = cube(Vec3::new(1006.0, 1000.0, 1000.0), false);
+        let base = p.len() as u32;
+        p.extend(q);
+        i.extend(j[..33].iter().map(|&k| k + base));
+        let base = p.len() as u32;
+        p.extend([
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+        ]);
+        i.extend([0, 1, 2, 2, 1, 3, 0, 2, 1, 2, 3, 1].map(|k| k + base));
+        let signs = outward(p, &i);
+        assert_eq!(signs[..12], [1; 12]);
+        assert_eq!(signs[12..24], [-1; 12]);
+        assert_eq!(signs[24..35], [0; 11]);
+        assert_eq!(signs[35..], [0; 4]);
+    }
 }

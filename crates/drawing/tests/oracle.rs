@@ -259,11 +259,17 @@ fn to_segment(p: DVec2, a: DVec2, b: DVec2) -> f64 {
 }
 
 fn check(scene: &Scene, view: DrawingView, what: &str) -> (usize, usize, usize) {
+    check_within(scene, view, what, 1e-6)
+}
+
+/// [`check`] with samples within `hair` (of the scene's size) of an outline in front of
+/// them left out as ambiguous.
+fn check_within(scene: &Scene, view: DrawingView, what: &str, hair: f64) -> (usize, usize, usize) {
     let drawing = draw_view(scene, view, &DrawingOptions::default());
     let projection = view.projection(scene);
     let size = scene.visible_world_aabb().size().max_element();
     let tolerance = 1e-9 * size.max(1.0) * 10.0;
-    let hair = 1e-6 * size.max(1.0);
+    let hair = hair * size.max(1.0);
     let (mut visible_samples, mut hidden_samples, mut ambiguous) = (0, 0, 0);
     for polyline in &drawing.polylines {
         for pair in polyline.world.windows(2) {
@@ -390,6 +396,60 @@ fn pieces_agree_with_brute_force_on_crossing_sliver_rods() {
             hidden_total += h;
             ambiguous_total += a;
         }
+    }
+    assert_judged_enough((seen_total, hidden_total, ambiguous_total), 300);
+}
+
+/// Thin closed cylinders of many segments, most along the axes, placed by baking their
+/// transforms into f32 positions as exports do: at every silhouette a side face is seen
+/// within rounding of edge-on, its two long edges a hair apart on the sheet and far apart
+/// in depth.
+fn baked_cylinders_scene(rng: &mut Rng) -> Scene {
+    let rod = fan_capped_cylinder(64, 0.04, 8.0);
+    let mut positions = Vec::new();
+    let mut indices = Vec::new();
+    for k in 0..10 {
+        let axis = if k % 4 == 3 {
+            DVec3::new(rng.unit() - 0.5, rng.unit() - 0.5, rng.unit() - 0.5).normalize()
+        } else {
+            [DVec3::X, DVec3::Y, DVec3::Z][k % 3]
+        };
+        let rotation = DQuat::from_rotation_arc(DVec3::Z, axis);
+        let start = DVec3::new(
+            rng.unit() * 16.0 - 8.0,
+            rng.unit() * 16.0 - 8.0,
+            rng.unit() * 16.0 - 8.0,
+        );
+        let base = positions.len() as u32;
+        positions.extend(
+            rod.positions()
+                .iter()
+                .map(|p| (start + rotation * p.as_dvec3()).as_vec3()),
+        );
+        indices.extend(rod.triangles().iter().flatten().map(|&i| base + i));
+    }
+    let mesh = Mesh::new("cylinders", positions, &indices, None, [1.0; 4]).unwrap();
+    let mut scene = Scene::new();
+    let mesh = scene.add_mesh(mesh);
+    scene
+        .add_node(None, "cylinders", Transform::IDENTITY, Some(mesh))
+        .unwrap();
+    scene
+}
+
+#[test]
+fn silhouettes_of_baked_thin_cylinders_are_seen_wherever_nothing_covers_them() {
+    // Only samples within a millionth of the tolerance of an outline in front are left
+    // out: a silhouette next to its own side face seen edge-on, which does not cover
+    // it, is judged like any other line.
+    let mut rng = Rng(0xC7_11AD_E125_0003);
+    let scene = baked_cylinders_scene(&mut rng);
+    let (mut seen_total, mut hidden_total, mut ambiguous_total) = (0, 0, 0);
+    for view in [DrawingView::Front, DrawingView::Top, DrawingView::Right] {
+        let (v, h, a) = check_within(&scene, view, "baked cylinders", 1e-13);
+        seen_total += v;
+        hidden_total += h;
+        ambiguous_total += a;
     }
     assert_judged_enough((seen_total, hidden_total, ambiguous_total), 300);
 }
