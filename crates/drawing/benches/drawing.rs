@@ -1,5 +1,6 @@
 //! The three Risse (front, top, side: `make_sheet` with the three views) of the pick
-//! bench's 1M-triangle meshes, the 2000-cylinder mesh and the default scene, side by side
+//! bench's 1M-triangle meshes (the bumpy sphere, the 2000 cylinders, the 10k-node
+//! hierarchy with a mesh per node) and the default scene, side by side
 //! with a brute-force reference (every line against every triangle) on meshes small
 //! enough for it, printed as ratios; with the peak resident memory per triangle of a
 //! drawing.
@@ -14,7 +15,7 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use common::{bumpy_sphere, single_node_scene, thin_cylinders};
+use common::{bumpy_sphere, hierarchy_scene, single_node_scene, thin_cylinders};
 use criterion::Criterion;
 use glam::DVec3;
 use riss_drawing::lines::{LineOptions, extract_lines};
@@ -199,6 +200,7 @@ fn main() {
             "2000 cylinders 1M",
             single_node_scene("cylinders", &thin_cylinders(2000, 126, 11, 3)),
         ),
+        ("10k-node hierarchy 1M", hierarchy_scene(false, 7)),
     ] {
         let triangles = scene.stats().instanced_triangles;
         let (_, first, peak) = draw_three_views(&scene);
