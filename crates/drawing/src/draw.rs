@@ -1,5 +1,5 @@
 //! One view of a scene as polylines: lines extracted, split by visibility, coincident pieces
-//! kept once, short ones dropped, and chained.
+//! kept once, short ones taken into their neighbours, and chained.
 
 use std::collections::HashMap;
 

@@ -6,7 +6,8 @@
 //!   section lines, vertices welded by exact position), split exactly into visible and
 //!   hidden pieces wherever a line crosses a projected triangle edge or pierces a triangle,
 //!   occluders found through a BVH over the projected triangles ([`riss_scene::BoxTree`]);
-//!   coincident pieces once, short ones dropped, chained into [`Polyline`]s.
+//!   coincident pieces once, short ones taken into their neighbours, chained into
+//!   [`Polyline`]s.
 //! - [`make_sheet`]: the views at one true scale (1 model unit = 1 mm at 1:1) on an ISO A
 //!   sheet, the three Risse aligned in first- or third-angle arrangement, a title block.
 //! - Writers: [`to_svg`], [`to_pdf`] (vector, one page of the sheet's size), [`to_dxf`]
