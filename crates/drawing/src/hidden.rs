@@ -237,6 +237,7 @@ impl Occluders {
             }));
         }
         let mut pieces: Vec<Vec<(f64, f64, u32)>> = vec![Vec::new(); segments.len()];
+        let mut scratch = Scratch::default();
         let mut shared: Vec<([Vec3; 2], u32)> = Vec::new();
         let mut first = 0;
         while first < chunks.len() {
@@ -270,7 +271,8 @@ impl Occluders {
             };
             for c in &chunks[first..end] {
                 let list = &mut pieces[c.segment];
-                for (t0, t1, count) in self.classify_chunk(c.a, c.b, run) {
+                self.classify_chunk(c.a, c.b, run, &mut scratch);
+                for &(t0, t1, count) in &scratch.pieces {
                     let (u0, u1) = (c.s0 + (c.s1 - c.s0) * t0, c.s0 + (c.s1 - c.s0) * t1);
                     match list.last_mut() {
                         Some(last) if last.2 == count => last.1 = u1,
@@ -288,17 +290,29 @@ impl Occluders {
         pieces
     }
 
-    /// The pieces of one chunk; `run`: the finds of a query whose box holds the chunk's
-    /// (item box, triangle), to filter instead of querying the tree.
+    /// The pieces of one chunk, into `scratch.pieces`; `run`: the finds of a query whose
+    /// box holds the chunk's (item box, triangle), to filter instead of querying the tree.
     fn classify_chunk(
         &self,
         a: DVec3,
         b: DVec3,
         run: Option<&[([Vec3; 2], u32)]>,
-    ) -> Vec<(f64, f64, u32)> {
+        scratch: &mut Scratch,
+    ) {
         let min = a.min(b);
         let max = a.max(b);
-        let mut candidates = Vec::new();
+        let Scratch {
+            candidates,
+            spans,
+            cuts,
+            active,
+            pieces,
+        } = scratch;
+        candidates.clear();
+        spans.clear();
+        cuts.clear();
+        active.clear();
+        pieces.clear();
         // Only triangles reaching nearer than the segment's far end by more than the
         // tolerance can hide any of it (a face never hides its own edges).
         let (a32, b32) = (a.truncate().as_vec2(), b.truncate().as_vec2());
@@ -335,18 +349,16 @@ impl Occluders {
         // (a fan of slivers all share one box's worth of space), shapes do not; a
         // triangle whose shape misses the segment is no candidate.
         let (a2, d2) = (a.truncate(), (b - a).truncate());
-        let mut spans: Vec<(f64, f64, usize)> = candidates
-            .iter()
-            .filter_map(|&i| {
-                span_in_triangle(&self.triangles[i], a2, d2, 2.0 * self.epsilon)
-                    .map(|(s0, s1)| (s0, s1, i))
-            })
-            .collect();
+        spans.extend(candidates.iter().filter_map(|&i| {
+            span_in_triangle(&self.triangles[i], a2, d2, 2.0 * self.epsilon)
+                .map(|(s0, s1)| (s0, s1, i))
+        }));
         if spans.is_empty() {
-            return vec![(0.0, 1.0, 0)];
+            pieces.push((0.0, 1.0, 0));
+            return;
         }
-        let mut cuts = vec![0.0, 1.0];
-        for &(_, _, i) in &spans {
+        cuts.extend([0.0, 1.0]);
+        for &(_, _, i) in spans.iter() {
             let t = &self.triangles[i];
             for k in 0..3 {
                 let (u, v) = (t[k].truncate(), t[(k + 1) % 3].truncate());
@@ -371,8 +383,6 @@ impl Occluders {
         cuts.dedup();
         spans.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
         let mut next = 0;
-        let mut active: Vec<(f64, usize)> = Vec::new();
-        let mut pieces: Vec<(f64, f64, u32)> = Vec::new();
         for pair in cuts.windows(2) {
             let (t0, t1) = (pair[0], pair[1]);
             if t1 <= t0 {
@@ -391,8 +401,23 @@ impl Occluders {
                 _ => pieces.push((t0, t1, count)),
             }
         }
-        pieces
     }
+}
+
+/// The buffers one chunk's classification works in, kept from chunk to chunk (a
+/// sheet classifies millions).
+#[derive(Default)]
+struct Scratch {
+    /// The triangles found near the chunk.
+    candidates: Vec<usize>,
+    /// (where it starts, where it ends, triangle) of each candidate over the chunk.
+    spans: Vec<(f64, f64, usize)>,
+    /// Where visibility may change along the chunk.
+    cuts: Vec<f64>,
+    /// The spans over the piece the sweep is at: (where it ends, triangle).
+    active: Vec<(f64, usize)>,
+    /// The chunk's pieces: (t0, t1, triangles in front).
+    pieces: Vec<(f64, f64, u32)>,
 }
 
 /// A strip of the sheet, `low <= normal . p <= high`, in f32: 16 bytes per triangle.
