@@ -177,8 +177,9 @@ impl Occluders {
         }
     }
 
-    /// Whether triangle `t` lies in front of view-space point `p`: covers it on the sheet
-    /// (its outline included) and is nearer by more than the tolerance.
+    /// Whether occluder `i` lies in front of view-space point `p`: covers it on the sheet
+    /// (its outline to within rounding) and is nearer there, in its plane, by more than
+    /// the tolerance.
     fn hides(&self, i: usize, p: DVec3) -> bool {
         let t = &self.triangles[i];
         let q = p.truncate();
