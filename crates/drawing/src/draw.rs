@@ -373,3 +373,28 @@ fn chain(scene: &Scene, pieces: &[Piece]) -> Vec<Polyline> {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::absorb_short;
+
+    #[test]
+    fn short_pieces_go_into_their_neighbours_and_short_lines_stay_whole() {
+        // A line 10 long, pieces shorter than 1 taken in: a short middle piece into the
+        // one before it, whose neighbour of the same count then joins it too.
+        let pieces = vec![(0.0, 0.5, 0), (0.5, 0.55, 2), (0.55, 1.0, 0)];
+        assert_eq!(absorb_short(pieces, 10.0, 1.0), vec![(0.0, 1.0, 0)]);
+        // A short first piece goes into the one after it.
+        let pieces = vec![(0.0, 0.05, 1), (0.05, 0.6, 0), (0.6, 1.0, 2)];
+        assert_eq!(
+            absorb_short(pieces, 10.0, 1.0),
+            vec![(0.0, 0.6, 0), (0.6, 1.0, 2)]
+        );
+        // Pieces long enough stay as they are.
+        let pieces = vec![(0.0, 0.3, 1), (0.3, 1.0, 0)];
+        assert_eq!(absorb_short(pieces.clone(), 10.0, 1.0), pieces);
+        // A line shorter than the shortest piece is one piece of its longest part's count.
+        let pieces = vec![(0.0, 0.2, 0), (0.2, 0.9, 3), (0.9, 1.0, 0)];
+        assert_eq!(absorb_short(pieces, 0.5, 1.0), vec![(0.0, 1.0, 3)]);
+    }
+}
