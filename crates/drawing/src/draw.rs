@@ -2,6 +2,7 @@
 //! kept once, short ones taken into their neighbours, and chained.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
@@ -42,8 +43,8 @@ impl Default for DrawingOptions {
 pub struct Polyline {
     /// The node the lines belong to.
     pub node: NodeId,
-    /// Its path (`assembly/arm`).
-    pub path: String,
+    /// Its path (`assembly/arm`), shared by the node's polylines.
+    pub path: Arc<str>,
     /// 0 for visible lines; otherwise how many faces lie in front (hidden): of a closed
     /// part only those turned towards the viewer, one for each of its walls in front.
     pub hidden_by: u32,
@@ -313,7 +314,7 @@ fn chain(scene: &Scene, pieces: &[Piece]) -> Vec<Polyline> {
     }
     let mut used = vec![false; pieces.len()];
     let mut out = Vec::new();
-    let mut paths: HashMap<NodeId, String> = HashMap::new();
+    let mut paths: HashMap<NodeId, Arc<str>> = HashMap::new();
     for start in 0..pieces.len() {
         if used[start] {
             continue;
@@ -361,7 +362,7 @@ fn chain(scene: &Scene, pieces: &[Piece]) -> Vec<Polyline> {
         let (view, world) = (before_view, before_world);
         let path = paths
             .entry(p.0)
-            .or_insert_with(|| scene.path(p.0).unwrap_or_default())
+            .or_insert_with(|| Arc::from(scene.path(p.0).unwrap_or_default()))
             .clone();
         out.push(Polyline {
             node: p.0,

@@ -36,7 +36,7 @@ pub fn pieces_json(sheet: &Sheet) -> Vec<PieceJson> {
                     "hidden"
                 },
                 hidden_by: polyline.hidden_by,
-                node: polyline.path.clone(),
+                node: polyline.path.to_string(),
                 sheet: view.sheet_points(polyline).map(|p| p.to_array()).collect(),
                 world: polyline.world.iter().map(|w| w.to_array()).collect(),
             });
