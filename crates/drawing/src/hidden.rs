@@ -74,6 +74,9 @@ impl Occluders {
                 .map(|&p| to_view(p))
                 .collect();
             let corners = |tri: &[u32; 3], of: &[DVec3]| tri.map(|v| of[v as usize]);
+            // Only a whole part is closed. A perspective eye inside a closed part (where a
+            // ray from a line would not leave it again) never sees it whole: the part's
+            // vertices surround the eye, so some lie behind its near plane.
             let uncut = clips
                 .iter()
                 .all(|plane| world_positions.iter().all(|&p| plane.distance(p) >= 0.0));
