@@ -780,4 +780,36 @@ mod tests {
         // An open part hides with every face.
         assert_eq!(occluder_count(cube(true), DVec3::ONE), 11);
     }
+
+    #[test]
+    fn an_eye_inside_a_closed_part_sees_nothing_beyond_its_walls() {
+        // A closed room (a cube 10 wide around the eye) and a box outside it, behind the
+        // wall the eye looks at: every face of the room is turned away from the eye, yet
+        // the box stays hidden (the near plane cuts the room, which keeps its faces).
+        let mut scene = Scene::new();
+        let closed = scene.add_mesh(cube(false));
+        let room = Transform {
+            translation: DVec3::splat(-5.0),
+            scale: DVec3::splat(10.0),
+            ..Transform::IDENTITY
+        };
+        scene.add_node(None, "room", room, Some(closed)).unwrap();
+        let outside = Transform::from_translation(DVec3::new(-0.5, -0.5, -8.0));
+        let boxed = scene.add_node(None, "box", outside, Some(closed)).unwrap();
+        let camera =
+            riss_math::CentralProjection::new(DVec3::ZERO, DVec3::NEG_Z, DVec3::Y, 0.1).unwrap();
+        let drawing = crate::draw::draw_view(
+            &scene,
+            DrawingView::Perspective(Some(camera)),
+            &crate::draw::DrawingOptions::default(),
+        );
+        let of_box: Vec<_> = drawing
+            .polylines
+            .iter()
+            .filter(|p| p.node == boxed)
+            .collect();
+        assert!(!of_box.is_empty());
+        assert!(of_box.iter().all(|p| !p.is_visible()));
+        assert!(drawing.polylines.iter().any(|p| p.is_visible()));
+    }
 }
