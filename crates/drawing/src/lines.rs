@@ -5,6 +5,7 @@ use std::collections::HashMap;
 
 use glam::{DAffine3, DVec3};
 use rayon::prelude::*;
+use riss_scene::topology::Regions;
 use riss_scene::{Mesh, MeshId, NodeId, Scene};
 
 /// What makes a line a line.
@@ -220,16 +221,8 @@ impl MeshEdges {
 /// a nearer face turned towards the viewer: only those need to be tested as occluders.
 fn part_orientations(mesh: &Mesh, half: &[(u32, u32, u32)]) -> Vec<i8> {
     let count = mesh.triangle_count();
-    // Union-find over triangles, joined through the edges that keep a part closed.
-    let mut parent: Vec<u32> = (0..count as u32).collect();
-    fn root(parent: &mut [u32], mut t: u32) -> u32 {
-        while parent[t as usize] != t {
-            let up = parent[parent[t as usize] as usize];
-            parent[t as usize] = up;
-            t = up;
-        }
-        t
-    }
+    // Triangles joined through the edges that keep a part closed.
+    let mut parts = Regions::new(count);
     let mut used = vec![false; count];
     let mut open = vec![false; count];
     for same in half.chunk_by(|x, y| (x.0, x.1) == (y.0, y.1)) {
@@ -237,12 +230,7 @@ fn part_orientations(mesh: &Mesh, half: &[(u32, u32, u32)]) -> Vec<i8> {
             used[(h.2 >> 1) as usize] = true;
         }
         match same {
-            [x, y] if (x.2 & 1) != (y.2 & 1) => {
-                let (a, b) = (root(&mut parent, x.2 >> 1), root(&mut parent, y.2 >> 1));
-                if a != b {
-                    parent[a.max(b) as usize] = a.min(b);
-                }
-            }
+            [x, y] if (x.2 & 1) != (y.2 & 1) => parts.union(x.2 >> 1, y.2 >> 1),
             _ => {
                 for h in same {
                     open[(h.2 >> 1) as usize] = true;
@@ -256,14 +244,14 @@ fn part_orientations(mesh: &Mesh, half: &[(u32, u32, u32)]) -> Vec<i8> {
     let mut volume = vec![0.0f64; count];
     let mut size = vec![0.0f64; count];
     let mut part_open = vec![false; count];
-    let roots: Vec<u32> = (0..count as u32).map(|t| root(&mut parent, t)).collect();
+    let roots: Vec<u32> = (0..count as u32).map(|t| parts.find(t)).collect();
     for t in 0..count {
         if !used[t] {
             continue;
         }
         let r = roots[t] as usize;
         part_open[r] |= open[t];
-        let origin = mesh.triangle_vertices(r)[0];
+        let origin = mesh.positions()[mesh.triangles()[r][0] as usize].as_dvec3();
         let [a, b, c] = mesh.triangle_vertices(t).map(|p| p - origin);
         let term = a.dot(b.cross(c));
         volume[r] += term;

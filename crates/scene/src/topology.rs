@@ -31,17 +31,18 @@ pub fn welded_vertex_ids(positions: &[Vec3]) -> (Vec<u32>, usize) {
     (ids, welded.len())
 }
 
-/// Union-find over triangle indices.
-pub(crate) struct Regions(Vec<u32>);
+/// Union-find over triangle indices (regions of a mesh's triangles).
+#[derive(Debug, Clone)]
+pub struct Regions(Vec<u32>);
 
 impl Regions {
     /// Every triangle in a region of its own.
-    pub(crate) fn new(count: usize) -> Self {
+    pub fn new(count: usize) -> Self {
         Self((0..count as u32).collect())
     }
 
     /// The region's representative (its smallest triangle index).
-    pub(crate) fn find(&mut self, mut t: u32) -> u32 {
+    pub fn find(&mut self, mut t: u32) -> u32 {
         while self.0[t as usize] != t {
             let up = self.0[self.0[t as usize] as usize];
             self.0[t as usize] = up;
@@ -51,7 +52,7 @@ impl Regions {
     }
 
     /// Joins the regions of `a` and `b`.
-    pub(crate) fn union(&mut self, a: u32, b: u32) {
+    pub fn union(&mut self, a: u32, b: u32) {
         let (a, b) = (self.find(a), self.find(b));
         if a != b {
             let (low, high) = (a.min(b), a.max(b));
