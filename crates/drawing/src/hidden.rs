@@ -1,14 +1,16 @@
 //! Exact hidden lines in view space (x, y on the sheet, z the depth away from the viewer):
 //! every line is split where its visibility can change (where it crosses a projected
-//! triangle edge or passes behind a triangle's plane) and each piece is counted the
-//! triangles in front of it, found through a BVH over the projected triangles (of closed
-//! parts only those turned towards the viewer).
+//! triangle edge of the occluders' outline, or passes behind a triangle's plane) and each
+//! piece is counted the triangles in front of it, found through a BVH over the projected
+//! triangles (of closed parts only those turned towards the viewer). An edge between two
+//! occluders of one surface that lie on either side of it on the sheet is no outline: a
+//! line passing behind it goes from behind one to behind the other at the same depth.
 
 use glam::{DVec2, DVec3, Vec2, Vec3};
 use rayon::prelude::*;
 use riss_scene::{BoxTree, Scene, boxes_overlap};
 
-use crate::lines::{EdgeCache, SectionPlane, Viewer};
+use crate::lines::{EdgeCache, NO_NEIGHBOUR, SectionPlane, Viewer};
 
 /// The most chunks of lines that share one occluder query.
 const RUN_LENGTH: usize = 32;
@@ -20,6 +22,12 @@ const RUN_EXTENT: f64 = 0.25;
 /// The triangles that can hide lines, in view space, with a BVH over their boxes.
 pub(crate) struct Occluders {
     triangles: Vec<[DVec3; 3]>,
+    /// Per triangle, bit k set where its edge from corner k to corner k + 1 is part of
+    /// the occluders' outline on the sheet: where a line crossing it may change its count.
+    /// Clear where the edge joins two occluders of one surface lying on either side of it
+    /// on the sheet: the line passes from behind one to behind the other at the same depth,
+    /// and its count stays (where it passes in front of either, that face's plane cuts it).
+    outline: Vec<u8>,
     /// The BVH's items: boxes of triangles or of their parts; `owner` names the triangle.
     tree: BoxTree,
     owner: Vec<u32>,
@@ -52,7 +60,11 @@ impl Occluders {
         viewer: Viewer,
         parts: &EdgeCache,
     ) -> Self {
-        let mut triangles = Vec::new();
+        // The triangles, and per triangle where it comes from: (block, mesh triangle) for the whole faces of
+        // an uncut mesh (`blocks`: the neighbours of each such node's mesh), else
+        // `NO_SOURCE`: only whole faces have neighbours to join.
+        let mut gathered: (Vec<[DVec3; 3]>, Vec<u64>) = Default::default();
+        let mut blocks: Vec<(&[[u32; 3]], usize)> = Vec::new();
         for (_, node) in scene.nodes() {
             if !node.effectively_visible() || node.local_from_world().is_none() {
                 continue;
@@ -97,17 +109,32 @@ impl Occluders {
                 // the least certain, and it costs little).
                 viewer.facing(normal, a) > 1e-9 * normal.length() * reach
             };
+            let neighbours = parts.get(mesh_id).map(|edges| edges.neighbours());
             if uncut {
-                triangles.par_extend(
+                let block = match neighbours {
+                    Some(n) => {
+                        blocks.push((n, mesh.triangle_count()));
+                        (blocks.len() as u64 - 1) << 32
+                    }
+                    None => NO_SOURCE,
+                };
+                gathered.par_extend(
                     mesh.triangles()
                         .par_iter()
                         .enumerate()
                         .with_min_len(4096)
                         .filter(|&(t, tri)| !turned_away(t, tri))
-                        .map(|(_, tri)| corners(tri, &view_positions)),
+                        .map(|(t, tri)| {
+                            let source = if block == NO_SOURCE {
+                                NO_SOURCE
+                            } else {
+                                block | t as u64
+                            };
+                            (corners(tri, &view_positions), source)
+                        }),
                 );
             } else {
-                triangles.par_extend(
+                gathered.par_extend(
                     mesh.triangles()
                         .par_iter()
                         .with_min_len(4096)
@@ -119,21 +146,31 @@ impl Occluders {
                                     .flat_map(|t| plane.clip_triangle(t))
                                     .collect();
                             }
-                            kept.into_iter().map(|t| t.map(to_view))
+                            kept.into_iter().map(|t| (t.map(to_view), NO_SOURCE))
                         }),
                 );
             }
         }
+        let (mut triangles, mut sources) = gathered;
         let extent = view_extent(&triangles);
         let epsilon = 1e-7 * extent;
         // Faces seen edge-on (their projection thinner than the tolerance) hide nothing
         // and, on the sheet, have no inside to test against.
-        triangles.retain(|v| {
-            let (a, b, c) = (v[0].truncate(), v[1].truncate(), v[2].truncate());
-            let twice_area = (b - a).perp_dot(c - a).abs();
-            let longest = (b - a).length().max((c - b).length()).max((a - c).length());
-            twice_area.is_finite() && twice_area > epsilon * longest
-        });
+        let thick: Vec<bool> = triangles
+            .par_iter()
+            .with_min_len(4096)
+            .map(|v| {
+                let (a, b, c) = (v[0].truncate(), v[1].truncate(), v[2].truncate());
+                let twice_area = (b - a).perp_dot(c - a).abs();
+                let longest = (b - a).length().max((c - b).length()).max((a - c).length());
+                twice_area.is_finite() && twice_area > epsilon * longest
+            })
+            .collect();
+        let mut next = thick.iter();
+        triangles.retain(|_| next.next() == Some(&true));
+        let mut next = thick.iter();
+        sources.retain(|_| next.next() == Some(&true));
+        let outline = outline_edges(&triangles, &sources, &blocks);
         let whole = |t: &[DVec3; 3]| [t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2])];
         let mut lo = DVec2::INFINITY;
         let mut hi = DVec2::NEG_INFINITY;
@@ -173,6 +210,7 @@ impl Occluders {
             tree: BoxTree::new(references.iter().map(|(b, _)| *b)),
             owner: references.into_iter().map(|(_, i)| i).collect(),
             triangles,
+            outline,
             strips,
             epsilon,
             rounding: 64.0 * f64::EPSILON * extent,
@@ -366,7 +404,9 @@ impl Occluders {
             let t = &self.triangles[i];
             for k in 0..3 {
                 let (u, v) = (t[k].truncate(), t[(k + 1) % 3].truncate());
-                if let Some(s) = segment_crossing(a2, d2, u, v - u) {
+                if self.outline[i] & (1 << k) != 0
+                    && let Some(s) = segment_crossing(a2, d2, u, v - u)
+                {
                     cuts.push(s);
                 }
                 // A vertex on the line: where a collinear edge of the triangle ends.
@@ -406,6 +446,55 @@ impl Occluders {
             }
         }
     }
+}
+
+/// No source: a triangle of a cut mesh (see [`Occluders::new`]).
+const NO_SOURCE: u64 = u64::MAX;
+
+/// Per occluder, the edges of the occluders' outline (see [`Occluders::outline`]): every
+/// edge, but those shared with a neighbouring occluder of the same mesh (`sources`: (block
+/// << 32 | mesh triangle); `blocks`: each block's neighbours and triangle count) that
+/// lies on the other side of the edge on the sheet (the same turn, the surface being
+/// consistently turned across the edge).
+fn outline_edges(
+    triangles: &[[DVec3; 3]],
+    sources: &[u64],
+    blocks: &[(&[[u32; 3]], usize)],
+) -> Vec<u8> {
+    // Where each block's mesh triangles went among the occluders.
+    let mut slots: Vec<Vec<u32>> = blocks.iter().map(|&(_, n)| vec![u32::MAX; n]).collect();
+    for (i, &source) in sources.iter().enumerate() {
+        if source != NO_SOURCE {
+            slots[(source >> 32) as usize][(source & 0xffff_ffff) as usize] = i as u32;
+        }
+    }
+    let turn = |t: &[DVec3; 3]| {
+        let [a, b, c] = t.map(|v| v.truncate());
+        (b - a).perp_dot(c - a) > 0.0
+    };
+    triangles
+        .par_iter()
+        .zip(sources)
+        .with_min_len(4096)
+        .map(|(t, &source)| {
+            if source == NO_SOURCE {
+                return 0b111;
+            }
+            let (block, own) = ((source >> 32) as usize, (source & 0xffff_ffff) as usize);
+            let (neighbours, slot) = (blocks[block].0, &slots[block]);
+            let mut edges = 0b111;
+            for (k, &across) in neighbours[own].iter().enumerate() {
+                if across == NO_NEIGHBOUR {
+                    continue;
+                }
+                let j = slot[across as usize];
+                if j != u32::MAX && turn(&triangles[j as usize]) == turn(t) {
+                    edges &= !(1 << k);
+                }
+            }
+            edges
+        })
+        .collect()
 }
 
 /// The buffers one chunk's classification works in, kept from chunk to chunk (a
@@ -779,6 +868,42 @@ mod tests {
         assert_eq!(occluder_count(cube(false), DVec3::new(-1.0, 1.0, 1.0)), 6);
         // An open part hides with every face.
         assert_eq!(occluder_count(cube(true), DVec3::ONE), 11);
+    }
+
+    /// The outline bits of the occluders of `mesh` (one node, no transform) in `view`.
+    fn outline_of(mesh: Mesh, view: DrawingView) -> Vec<u8> {
+        let mut scene = Scene::new();
+        let id = scene.add_mesh(mesh);
+        scene
+            .add_node(None, "part", Transform::IDENTITY, Some(id))
+            .unwrap();
+        let projection = view.projection(&scene);
+        let to_view = |p: DVec3| projection.project(p);
+        let mut parts = EdgeCache::new();
+        parts.edges(id, scene.mesh(id).unwrap());
+        Occluders::new(&scene, &to_view, &[], projection.viewer(), &parts).outline
+    }
+
+    #[test]
+    fn only_edges_where_a_surface_ends_on_the_sheet_are_its_outline() {
+        // Seen isometrically, a closed cube shows three faces, six triangles: its
+        // outline is the hexagon around them, six edges; the face diagonals and the
+        // edges between the faces are inside.
+        let bits = |edges: &[u8]| edges.iter().map(|e| e.count_ones()).sum::<u32>();
+        assert_eq!(bits(&outline_of(cube(false), DrawingView::Isometric)), 6);
+        // Two triangles sharing the edge from (0, 0, 0) to (1, 0, 0), seen from the
+        // front (along -z). Flat, they lie on either side of it: inside. Folded over
+        // (the second rising towards the viewer, an open mesh keeps both faces), both
+        // lie on one side of it on the sheet: a line crossing the edge there passes
+        // from behind two faces to behind none, so the edge is outline for both.
+        let sheet = |third: Vec3| {
+            let positions = vec![Vec3::ZERO, Vec3::X, Vec3::Y, third];
+            Mesh::new("pair", positions, &[0, 1, 2, 1, 0, 3], None, [1.0; 4]).unwrap()
+        };
+        let flat = outline_of(sheet(Vec3::NEG_Y), DrawingView::Front);
+        assert_eq!(flat, vec![0b110, 0b110]);
+        let folded = outline_of(sheet(Vec3::new(0.0, 1.0, 1.0)), DrawingView::Front);
+        assert_eq!(folded, vec![0b111, 0b111]);
     }
 
     #[test]

@@ -154,7 +154,14 @@ pub(crate) struct MeshEdges {
     /// Per triangle, +1 or -1 where it belongs to a closed part (see [`part_orientations`]),
     /// 0 elsewhere.
     outward: Vec<i8>,
+    /// Per triangle, across each of its edges (corner k to corner k + 1) the triangle it
+    /// shares that edge with where exactly two use it, in opposite directions (a
+    /// consistently turned surface goes on there); [`NO_NEIGHBOUR`] elsewhere.
+    neighbours: Vec<[u32; 3]>,
 }
+
+/// No triangle across an edge (see [`MeshEdges::neighbours`]).
+pub(crate) const NO_NEIGHBOUR: u32 = u32::MAX;
 
 impl MeshEdges {
     pub(crate) fn of(mesh: &Mesh) -> Self {
@@ -195,12 +202,40 @@ impl MeshEdges {
         }
         start.push(triangles.len() as u32);
         let outward = part_orientations(mesh, &half);
+        let mut neighbours = vec![[NO_NEIGHBOUR; 3]; mesh.triangle_count()];
+        // The corner an edge of welded vertices (x, y) starts at in triangle t.
+        let corner = |t: u32, x: u32, y: u32| {
+            let w = mesh.triangles()[t as usize].map(|v| ids[v as usize]);
+            (0..3).find(|&k| {
+                let (u, v) = (w[k], w[(k + 1) % 3]);
+                (u == x && v == y) || (u == y && v == x)
+            })
+        };
+        for same in half.chunk_by(|x, y| (x.0, x.1) == (y.0, y.1)) {
+            if let [x, y] = same
+                && (x.2 & 1) != (y.2 & 1)
+            {
+                let (s, t) = (x.2 >> 1, y.2 >> 1);
+                if let (Some(i), Some(j)) = (corner(s, x.0, x.1), corner(t, x.0, x.1)) {
+                    neighbours[s as usize][i] = t;
+                    neighbours[t as usize][j] = s;
+                }
+            }
+        }
         Self {
             ends,
             start,
             triangles,
             outward,
+            neighbours,
         }
+    }
+
+    /// Per triangle, the triangle across each of its edges (corner k to corner k + 1)
+    /// where exactly two triangles use the edge, in opposite directions, else
+    /// [`NO_NEIGHBOUR`].
+    pub(crate) fn neighbours(&self) -> &[[u32; 3]] {
+        &self.neighbours
     }
 
     /// Per triangle, +1 or -1 where it belongs to a closed part, 0 elsewhere.
