@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 
 use common::{bumpy_sphere, hierarchy_scene, single_node_scene, thin_cylinders};
 use criterion::Criterion;
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 use riss_drawing::lines::{LineOptions, extract_lines};
 use riss_drawing::{DrawingView, ProjectionMethod, SheetOptions, make_sheet};
 use riss_scene::Scene;
@@ -47,9 +47,10 @@ fn draw_three_views(scene: &Scene) -> (f64, Duration, usize) {
     let length = sheet
         .views
         .iter()
-        .flat_map(|v| v.lines.polylines.iter().filter(|p| p.is_visible()))
+        .flat_map(|v| v.lines.polylines().filter(|p| p.is_visible()))
         .map(|p| {
-            p.points
+            let points: Vec<DVec2> = p.points().collect();
+            points
                 .windows(2)
                 .map(|w| (w[1] - w[0]).length())
                 .sum::<f64>()

@@ -1,7 +1,6 @@
 //! One view of a scene as polylines: lines extracted, split by visibility, coincident pieces
 //! kept once, short ones taken into their neighbours, and chained.
 
-use std::collections::HashMap;
 use std::sync::Arc;
 
 use glam::{DVec2, DVec3};
@@ -38,27 +37,51 @@ impl Default for DrawingOptions {
     }
 }
 
-/// A chain of pieces of one node with one visibility.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Polyline {
+/// A chain of pieces of one node with one visibility, as its [`ViewLines`] keeps it.
+#[derive(Debug, Clone, Copy)]
+pub struct Polyline<'a> {
     /// The node the lines belong to.
     pub node: NodeId,
-    /// Its path (`assembly/arm`), shared by the node's polylines.
-    pub path: Arc<str>,
+    /// Its path (`assembly/arm`).
+    pub path: &'a str,
     /// 0 for visible lines; otherwise how many faces lie in front (hidden): of a closed
     /// part only those turned towards the viewer, one for each of its walls in front.
     pub hidden_by: u32,
-    /// The points in view units (the view's x and y before the drawing's scale).
-    pub points: Vec<DVec2>,
-    /// The world points the `points` are projections of.
-    pub world: Vec<DVec3>,
+    /// The points in view space: x and y on the sheet in view units (before the drawing's
+    /// scale), z the depth away from the viewer.
+    pub view_points: &'a [DVec3],
+    projection: &'a ViewProjection,
 }
 
-impl Polyline {
+impl<'a> Polyline<'a> {
     /// Whether the line is visible.
     pub fn is_visible(&self) -> bool {
         self.hidden_by == 0
     }
+
+    /// The points in view units (the view's x and y before the drawing's scale).
+    pub fn points(&self) -> impl ExactSizeIterator<Item = DVec2> + Clone + use<'a> {
+        let points: &'a [DVec3] = self.view_points;
+        points.iter().map(|p| p.truncate())
+    }
+
+    /// The world points the [`points`](Self::points) are projections of.
+    pub fn world(&self) -> impl ExactSizeIterator<Item = DVec3> + Clone + use<'a> {
+        let (points, projection): (&'a [DVec3], &'a ViewProjection) =
+            (self.view_points, self.projection);
+        points.iter().map(move |&p| projection.unproject(p))
+    }
+}
+
+/// What a [`ViewLines`] keeps of one polyline: 16 bytes, its points in the shared list
+/// (a sheet of a million triangles holds millions of polylines).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Chain {
+    node: NodeId,
+    hidden_by: u32,
+    /// Where its points end in [`ViewLines::points`]; they start where the previous
+    /// chain's end.
+    end: usize,
 }
 
 /// The lines of one view.
@@ -66,13 +89,49 @@ impl Polyline {
 pub struct ViewLines {
     /// The view.
     pub view: DrawingView,
-    /// Its polylines: visible ones first, then hidden ones, each in a fixed order.
-    pub polylines: Vec<Polyline>,
     /// The view's frame in view space (x, y), what the sheet layout aligns views by: for
     /// the principal views the box of the scene's shown geometry (exactly the world box's
     /// two axes); for pictorial views (axonometric, oblique, perspective) the box of the
     /// lines drawn.
     pub bounds: [DVec2; 2],
+    chains: Vec<Chain>,
+    /// Every polyline's points (view space), one after the other.
+    points: Vec<DVec3>,
+    /// The path of every node with lines, by node.
+    paths: Vec<(NodeId, Arc<str>)>,
+    projection: ViewProjection,
+}
+
+impl ViewLines {
+    /// Its polylines: visible ones first, then hidden ones, each in a fixed order.
+    pub fn polylines(
+        &self,
+    ) -> impl ExactSizeIterator<Item = Polyline<'_>> + DoubleEndedIterator + Clone + '_ {
+        self.chains.iter().enumerate().map(move |(i, chain)| {
+            let start = if i == 0 { 0 } else { self.chains[i - 1].end };
+            let path = self
+                .paths
+                .binary_search_by_key(&chain.node, |(node, _)| *node)
+                .map_or("", |k| &self.paths[k].1);
+            Polyline {
+                node: chain.node,
+                path,
+                hidden_by: chain.hidden_by,
+                view_points: &self.points[start..chain.end],
+                projection: &self.projection,
+            }
+        })
+    }
+
+    /// How many polylines there are.
+    pub fn polyline_count(&self) -> usize {
+        self.chains.len()
+    }
+
+    /// The view's projection (world to view space).
+    pub fn projection(&self) -> &ViewProjection {
+        &self.projection
+    }
 }
 
 /// The section plane of a view at `fraction` of the scene's depth along `projector`.
@@ -131,50 +190,61 @@ pub fn draw_view_cached(
     let occluders = Occluders::new(scene, &to_view, &clips, projection.viewer(), cache);
     let epsilon = occluders.epsilon;
     let shortest = 100.0 * epsilon;
-    // Each line's pieces: (node, hidden_by, view a, view b, world a, world b).
-    let pieces: Vec<Piece> = lines
+    // The lines in view space; the pieces refer to them.
+    let segments = Segments {
+        ends: lines
+            .par_iter()
+            .map(|l| (to_view(l.a), to_view(l.b)))
+            .collect(),
+        nodes: lines.iter().map(|l| l.node).collect(),
+    };
+    drop(lines);
+    let pieces: Vec<Piece> = segments
+        .ends
         .par_chunks(LINES_PER_TASK)
-        .flat_map_iter(|run| {
-            let segments: Vec<(DVec3, DVec3)> =
-                run.iter().map(|l| (to_view(l.a), to_view(l.b))).collect();
-            let classified = occluders.classify_all(&segments);
+        .enumerate()
+        .flat_map_iter(|(task, run)| {
+            let classified = occluders.classify_all(run);
             run.iter()
-                .zip(segments)
                 .zip(classified)
-                .filter(move |((_, (a, b)), _)| (*b - *a).truncate().length() > epsilon)
-                .flat_map(move |((line, (a, b)), pieces)| {
-                    let pieces = absorb_short(pieces, (b - a).truncate().length(), shortest);
-                    pieces.into_iter().map(move |(t0, t1, count)| {
-                        let at = |t: f64| {
-                            if t == 0.0 {
-                                (a, line.a)
-                            } else if t == 1.0 {
-                                (b, line.b)
-                            } else {
-                                let s = projection.world_parameter(line.a, line.b, t);
-                                (a + (b - a) * t, line.a + (line.b - line.a) * s)
-                            }
-                        };
-                        let ((va, wa), (vb, wb)) = (at(t0), at(t1));
-                        (line.node, count, va, vb, wa, wb)
+                .enumerate()
+                .filter(move |(_, ((a, b), _))| (*b - *a).truncate().length() > epsilon)
+                .flat_map(move |(k, ((a, b), pieces))| {
+                    let line = (task * LINES_PER_TASK + k) as u32;
+                    let pieces = absorb_short(pieces, (*b - *a).truncate().length(), shortest);
+                    pieces.into_iter().map(move |(t0, t1, hidden_by)| Piece {
+                        line,
+                        hidden_by,
+                        t0,
+                        t1,
                     })
                 })
         })
-        .filter(|p| options.hidden || p.1 == 0)
+        .filter(|p| options.hidden || p.hidden_by == 0)
         .collect();
+    // What the pieces were found with is no longer needed (memory at the peak).
+    drop(occluders);
     // Pieces that coincide on the sheet (parts touching along an edge, an edge seen
     // exactly behind another) once: the one nearest the viewer, the first of equals (by
     // node id), at the place of the first.
-    let pieces = keep_coincident_once(&pieces);
-    let mut polylines = chain(scene, &pieces);
-    polylines.sort_by_key(|p| (p.hidden_by, p.node));
+    let pieces = keep_coincident_once(pieces, &segments);
+    let (chains, points) = chain(&pieces, &segments);
+    drop(pieces);
+    let mut paths: Vec<(NodeId, Arc<str>)> = Vec::new();
+    for c in &chains {
+        if paths.last().is_none_or(|(node, _)| *node != c.node) {
+            paths.push((c.node, Arc::from(scene.path(c.node).unwrap_or_default())));
+        }
+    }
+    paths.sort_by_key(|(node, _)| *node);
+    paths.dedup_by_key(|(node, _)| *node);
     let b = scene.visible_world_aabb();
     let drawn = || {
         let mut lo = DVec2::INFINITY;
         let mut hi = DVec2::NEG_INFINITY;
-        for p in polylines.iter().flat_map(|p| &p.points) {
-            lo = lo.min(*p);
-            hi = hi.max(*p);
+        for p in &points {
+            lo = lo.min(p.truncate());
+            hi = hi.max(p.truncate());
         }
         (lo.x <= hi.x).then_some([lo, hi])
     };
@@ -210,8 +280,11 @@ pub fn draw_view_cached(
     };
     ViewLines {
         view,
-        polylines,
         bounds,
+        chains,
+        points,
+        paths,
+        projection,
     }
 }
 
@@ -247,26 +320,155 @@ fn absorb_short(pieces: Vec<(f64, f64, u32)>, length: f64, shortest: f64) -> Vec
     out
 }
 
-/// A piece of a line: (node, hidden_by, view a, view b, world a, world b).
-type Piece = (NodeId, u32, DVec3, DVec3, DVec3, DVec3);
+/// A piece of a line: the part from `t0` to `t1` of line `line` (of [`Segments`]), with
+/// the faces in front of it counted. 24 bytes: a sheet of a million triangles has
+/// millions.
+#[derive(Debug, Clone, Copy)]
+struct Piece {
+    line: u32,
+    hidden_by: u32,
+    t0: f64,
+    t1: f64,
+}
+
+/// A view's lines in view space and their nodes, which the pieces are parts of.
+struct Segments {
+    ends: Vec<(DVec3, DVec3)>,
+    nodes: Vec<NodeId>,
+}
+
+impl Segments {
+    /// The view point at `t` along line `line`: its ends exactly at 0 and 1. View space is
+    /// a projective image of world space: straight lines stay straight, so the point lies
+    /// on the line's image.
+    fn point(&self, line: u32, t: f64) -> DVec3 {
+        let (a, b) = self.ends[line as usize];
+        if t == 0.0 {
+            a
+        } else if t == 1.0 {
+            b
+        } else {
+            a + (b - a) * t
+        }
+    }
+
+    /// Where a piece starts.
+    fn start(&self, p: &Piece) -> DVec3 {
+        self.point(p.line, p.t0)
+    }
+
+    /// Where a piece ends.
+    fn end(&self, p: &Piece) -> DVec3 {
+        self.point(p.line, p.t1)
+    }
+
+    /// The node of a piece.
+    fn node(&self, p: &Piece) -> NodeId {
+        self.nodes[p.line as usize]
+    }
+}
+
+/// Items grouped by equal keys (see [`grouped`]).
+struct Groups {
+    /// The items, each group's side by side in index order.
+    order: Vec<u32>,
+    /// Where each group starts in `order`.
+    starts: Vec<u32>,
+}
+
+impl Groups {
+    /// Group `g`'s items.
+    fn group(&self, g: usize) -> &[u32] {
+        let end = self
+            .starts
+            .get(g + 1)
+            .map_or(self.order.len(), |&e| e as usize);
+        &self.order[self.starts[g] as usize..end]
+    }
+
+    /// Every group, in order.
+    fn iter(&self) -> impl Iterator<Item = &[u32]> {
+        (0..self.starts.len()).map(|g| self.group(g))
+    }
+}
+
+/// The items `0..count` grouped by equal `key`, each group in index order, the groups in
+/// a fixed order (by a hash of the key). Sorting 16-byte records of the keys' hashes
+/// instead of the keys themselves, and never hashing into a map: the same order for any
+/// thread count, and fast on millions of items; keys are looked at again only to tell
+/// apart the rare different ones that share a hash.
+fn grouped<K: Eq + Ord>(
+    count: usize,
+    key: impl Fn(u32) -> K + Sync,
+    hash: impl Fn(&K) -> u64 + Sync,
+) -> Groups {
+    let mut records: Vec<(u64, u32)> = (0..count as u32)
+        .into_par_iter()
+        .map(|i| (hash(&key(i)), i))
+        .collect();
+    records.par_sort_unstable();
+    let mut starts: Vec<u32> = (0..records.len())
+        .filter(|&i| i == 0 || records[i].0 != records[i - 1].0)
+        .map(|i| i as u32)
+        .collect();
+    // Runs of one hash whose keys differ (a collision): ordered by the keys themselves and
+    // split where they change.
+    let end = |g: usize| starts.get(g + 1).map_or(records.len(), |&e| e as usize);
+    let mixed: Vec<(usize, usize)> = (0..starts.len())
+        .into_par_iter()
+        .map(|g| (starts[g] as usize, end(g)))
+        .filter(|&(from, to)| {
+            to - from > 1 && {
+                let first = key(records[from].1);
+                records[from + 1..to].iter().any(|r| key(r.1) != first)
+            }
+        })
+        .collect();
+    for &(from, to) in &mixed {
+        let run = &mut records[from..to];
+        run.sort_by(|x, y| key(x.1).cmp(&key(y.1)).then(x.1.cmp(&y.1)));
+        for i in from + 1..to {
+            if key(records[i].1) != key(records[i - 1].1) {
+                starts.push(i as u32);
+            }
+        }
+    }
+    if !mixed.is_empty() {
+        starts.sort_unstable();
+    }
+    Groups {
+        order: records.into_iter().map(|(_, i)| i).collect(),
+        starts,
+    }
+}
+
+/// A 64-bit hash of words (a multiply-rotate mix, the same on every machine).
+fn mix(words: impl IntoIterator<Item = u64>) -> u64 {
+    let mut h: u64 = 0x9e37_79b9_7f4a_7c15;
+    for w in words {
+        h = (h ^ w).wrapping_mul(0xbf58_476d_1ce4_e5b9).rotate_left(31);
+    }
+    h ^ (h >> 29)
+}
 
 /// Pieces that coincide on the sheet (parts touching along an edge, an edge seen exactly
 /// behind another) once: the one nearest the viewer, the first of equals, at the place of
-/// the first. Sorting, not hashing: the same order for any thread count, and fast.
-fn keep_coincident_once(pieces: &[Piece]) -> Vec<Piece> {
-    let key = |p: &Piece| {
+/// the first.
+fn keep_coincident_once(pieces: Vec<Piece>, segments: &Segments) -> Vec<Piece> {
+    let key = |i: u32| {
+        let p = &pieces[i as usize];
+        let (a, b) = (segments.start(p), segments.end(p));
         let (a, b) = (
-            [p.2.x.to_bits(), p.2.y.to_bits()],
-            [p.3.x.to_bits(), p.3.y.to_bits()],
+            [a.x.to_bits(), a.y.to_bits()],
+            [b.x.to_bits(), b.y.to_bits()],
         );
         if a <= b { (a, b) } else { (b, a) }
     };
-    let mut order: Vec<u32> = (0..pieces.len() as u32).collect();
-    order.par_sort_unstable_by_key(|&i| (key(&pieces[i as usize]), i));
-    let depth = |p: &Piece| p.2.z + p.3.z;
+    let places = grouped(pieces.len(), key, |&(a, b)| mix([a[0], a[1], b[0], b[1]]));
+    let depth = |p: &Piece| segments.start(p).z + segments.end(p).z;
     // (first piece of the place, the piece kept there).
-    let mut kept: Vec<(u32, u32)> = order
-        .chunk_by(|&i, &j| key(&pieces[i as usize]) == key(&pieces[j as usize]))
+    let mut kept: Vec<(u32, u32)> = places
+        .iter()
         .map(|same| {
             let mut best = same[0];
             for &i in &same[1..] {
@@ -277,107 +479,212 @@ fn keep_coincident_once(pieces: &[Piece]) -> Vec<Piece> {
             (same[0], best)
         })
         .collect();
+    drop(places);
     kept.par_sort_unstable();
-    kept.into_iter()
-        .map(|(_, best)| pieces[best as usize])
-        .collect()
+    // In place: the j-th kept piece comes from at or after j (each place's first piece
+    // is its earliest, and the places are in the order of their first pieces), so nothing
+    // is read after it was written over.
+    let mut pieces = pieces;
+    for (j, &(_, best)) in kept.iter().enumerate() {
+        pieces[j] = pieces[best as usize];
+    }
+    pieces.truncate(kept.len());
+    pieces.shrink_to_fit();
+    pieces
 }
 
 /// Joins pieces of one node and one visibility that meet end to end into polylines
-/// (greedily, in piece order, so the result is fixed).
-fn chain(scene: &Scene, pieces: &[Piece]) -> Vec<Polyline> {
+/// (greedily, in piece order, so the result is fixed): the chains, visible ones first,
+/// then hidden ones, each by node, and their points one after the other.
+fn chain(pieces: &[Piece], segments: &Segments) -> (Vec<Chain>, Vec<DVec3>) {
     let key = |v: DVec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
-    // Every piece's two ends (end 2 i + 0 is piece i's start, 2 i + 1 its end), sorted so
+    // Every piece's two ends (end 2 i + 0 is piece i's start, 2 i + 1 its end), ordered so
     // that the ends at one point of one group lie side by side in piece order; `place[k]`
     // is where end k lies in `ends`, `run[j]` the range of `ends` at the same point as
     // `ends[j]`.
     let end_point = |k: u32| {
         let p = &pieces[(k / 2) as usize];
-        if k & 1 == 0 { p.2 } else { p.3 }
+        if k & 1 == 0 {
+            segments.start(p)
+        } else {
+            segments.end(p)
+        }
     };
     let end_key = |k: u32| {
         let p = &pieces[(k / 2) as usize];
-        (p.0, p.1, key(end_point(k)))
+        (segments.node(p), p.hidden_by, key(end_point(k)))
     };
-    let mut ends: Vec<u32> = (0..2 * pieces.len() as u32).collect();
-    ends.par_sort_unstable_by_key(|&k| (end_key(k), k));
-    let mut place = vec![0u32; ends.len()];
-    let mut run = vec![(0u32, 0u32); ends.len()];
-    let mut first = 0;
-    for same in ends.chunk_by(|&x, &y| end_key(x) == end_key(y)) {
-        let range = (first as u32, (first + same.len()) as u32);
-        for (offset, &k) in same.iter().enumerate() {
-            place[k as usize] = (first + offset) as u32;
-            run[first + offset] = range;
+    let ends = grouped(2 * pieces.len(), end_key, |(node, count, point)| {
+        let node = u64::from(node.index());
+        mix([node << 32 | u64::from(*count), point[0], point[1], point[2]])
+    });
+    // The group (of ends at one point) each end is in.
+    let mut group_of = vec![0u32; 2 * pieces.len()];
+    for (g, same) in ends.iter().enumerate() {
+        for &k in same {
+            group_of[k as usize] = g as u32;
         }
-        first += same.len();
     }
     let mut used = vec![false; pieces.len()];
-    let mut out = Vec::new();
-    let mut paths: HashMap<NodeId, Arc<str>> = HashMap::new();
+    // The chains in the order found: (count, node, where their points end in `refs`), and
+    // their points as ends (2 piece + 0 or 1) one after the other; the points themselves
+    // are written once, in the chains' final order.
+    let mut found: Vec<(u32, NodeId, usize)> = Vec::new();
+    let mut refs: Vec<u32> = Vec::with_capacity(pieces.len() + pieces.len() / 2);
+    let (mut after, mut before) = (Vec::new(), Vec::new());
     for start in 0..pieces.len() {
         if used[start] {
             continue;
         }
         used[start] = true;
         let p = &pieces[start];
-        let mut view = vec![p.2, p.3];
-        let mut world = vec![p.4, p.5];
+        after.clear();
+        before.clear();
+        after.extend([2 * start as u32, 2 * start as u32 + 1]);
         // Forward from the end, then backward from the start (gathered, then prepended).
-        let mut before_view = Vec::new();
-        let mut before_world = Vec::new();
         for forward in [true, false] {
             // The end (2 piece + 0 or 1) at the tip.
             let mut tip = 2 * start as u32 + u32::from(forward);
             loop {
-                let (from, to) = run[place[tip as usize] as usize];
-                let next = ends[from as usize..to as usize]
+                let next = ends
+                    .group(group_of[tip as usize] as usize)
                     .iter()
-                    .map(|&k| k / 2)
-                    .find(|&j| !used[j as usize]);
-                let Some(j) = next else { break };
+                    .find(|&&k| !used[(k / 2) as usize]);
+                // The end of the next piece at the tip.
+                let Some(&at_tip) = next else { break };
+                let j = at_tip / 2;
                 used[j as usize] = true;
-                let q = &pieces[j as usize];
-                let tip_point = key(end_point(tip));
-                // The piece goes on from the end that is not at the tip.
-                let (far_view, far_world, far_end) = if key(q.2) == tip_point {
-                    (q.3, q.5, 1)
-                } else {
-                    (q.2, q.4, 0)
-                };
+                // The piece goes on from its other end.
+                let far_end = 1 - (at_tip & 1);
                 if forward {
-                    view.push(far_view);
-                    world.push(far_world);
+                    after.push(2 * j + far_end);
                 } else {
-                    before_view.push(far_view);
-                    before_world.push(far_world);
+                    before.push(2 * j + far_end);
                 }
                 tip = 2 * j + far_end;
             }
         }
-        before_view.reverse();
-        before_world.reverse();
-        before_view.extend(view);
-        before_world.extend(world);
-        let (view, world) = (before_view, before_world);
-        let path = paths
-            .entry(p.0)
-            .or_insert_with(|| Arc::from(scene.path(p.0).unwrap_or_default()))
-            .clone();
-        out.push(Polyline {
-            node: p.0,
-            path,
-            hidden_by: p.1,
-            points: view.iter().map(|v| v.truncate()).collect(),
-            world,
-        });
+        refs.extend(before.iter().rev());
+        refs.extend(&after);
+        found.push((p.hidden_by, segments.node(p), refs.len()));
     }
-    out
+    drop((ends, group_of, used));
+    // Visible first, then by count and node, each in the order found.
+    let mut order: Vec<(u32, NodeId, u32)> = found
+        .iter()
+        .enumerate()
+        .map(|(c, &(hidden_by, node, _))| (hidden_by, node, c as u32))
+        .collect();
+    order.par_sort_unstable();
+    let refs_of = |c: u32| {
+        let c = c as usize;
+        let begin = if c == 0 { 0 } else { found[c - 1].2 };
+        &refs[begin..found[c].2]
+    };
+    let mut end = 0;
+    let chains: Vec<Chain> = order
+        .iter()
+        .map(|&(hidden_by, node, c)| {
+            end += refs_of(c).len();
+            Chain {
+                node,
+                hidden_by,
+                end,
+            }
+        })
+        .collect();
+    // The points written in parallel, blocks of chains into their own parts of the list.
+    let mut points = vec![DVec3::ZERO; end];
+    let mut jobs = Vec::new();
+    let mut rest: &mut [DVec3] = &mut points;
+    for block in order.chunks(4096) {
+        let length = block.iter().map(|&(_, _, c)| refs_of(c).len()).sum();
+        let (head, tail) = rest.split_at_mut(length);
+        jobs.push((block, head));
+        rest = tail;
+    }
+    jobs.into_par_iter().for_each(|(block, out)| {
+        let all = block.iter().flat_map(|&(_, _, c)| refs_of(c));
+        for (slot, &k) in out.iter_mut().zip(all) {
+            *slot = end_point(k);
+        }
+    });
+    (chains, points)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::absorb_short;
+    use super::{Piece, Segments, absorb_short, chain, grouped};
+    use glam::DVec3;
+    use riss_scene::NodeId;
+
+    #[test]
+    fn equal_keys_are_grouped_in_index_order_even_where_hashes_collide() {
+        let groups = |hash: fn(&u32) -> u64| {
+            let mut found: Vec<Vec<u32>> = grouped(10, |i| i % 3, hash)
+                .iter()
+                .map(<[u32]>::to_vec)
+                .collect();
+            found.sort();
+            found
+        };
+        let expected = vec![vec![0, 3, 6, 9], vec![1, 4, 7], vec![2, 5, 8]];
+        assert_eq!(groups(|&k| u64::from(k) * 0x9e37_79b9), expected);
+        // Every key with the same hash: told apart by the keys themselves.
+        assert_eq!(groups(|_| 7), expected);
+    }
+
+    #[test]
+    fn pieces_meeting_end_to_end_are_chained_by_node_and_count() {
+        let v = |x: f64, y: f64| DVec3::new(x, y, 0.0);
+        let (part, other) = (NodeId::from_index(1), NodeId::from_index(2));
+        let segments = Segments {
+            ends: vec![
+                (v(0.0, 0.0), v(1.0, 0.0)),
+                (v(1.0, 0.0), v(1.0, 1.0)),
+                // Drawn the other way round: joined at its end.
+                (v(2.0, 2.0), v(1.0, 1.0)),
+                (v(0.0, 0.0), v(0.0, -1.0)),
+                (v(1.0, 1.0), v(3.0, 1.0)),
+            ],
+            nodes: vec![part, part, part, part, other],
+        };
+        let whole = |line: u32, hidden_by: u32| Piece {
+            line,
+            hidden_by,
+            t0: 0.0,
+            t1: 1.0,
+        };
+        // Line 3 is hidden (not joined to the visible ones), line 4 another node's.
+        let pieces = [
+            whole(1, 0),
+            whole(3, 2),
+            whole(0, 0),
+            whole(4, 0),
+            whole(2, 0),
+        ];
+        let (chains, points) = chain(&pieces, &segments);
+        let spans: Vec<(NodeId, u32, Vec<DVec3>)> = chains
+            .iter()
+            .scan(0, |start, c| {
+                let span = points[*start..c.end].to_vec();
+                *start = c.end;
+                Some((c.node, c.hidden_by, span))
+            })
+            .collect();
+        assert_eq!(
+            spans,
+            vec![
+                (
+                    part,
+                    0,
+                    vec![v(0.0, 0.0), v(1.0, 0.0), v(1.0, 1.0), v(2.0, 2.0)]
+                ),
+                (other, 0, vec![v(1.0, 1.0), v(3.0, 1.0)]),
+                (part, 2, vec![v(0.0, 0.0), v(0.0, -1.0)]),
+            ]
+        );
+    }
 
     #[test]
     fn short_pieces_go_into_their_neighbours_and_short_lines_stay_whole() {

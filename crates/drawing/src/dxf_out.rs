@@ -40,8 +40,8 @@ fn content_digest(sheet: &Sheet) -> u64 {
     };
     eat(sheet.title.as_bytes());
     for view in &sheet.views {
-        for p in &view.lines.polylines {
-            for q in view.sheet_points(p) {
+        for p in view.lines.polylines() {
+            for q in view.sheet_points(&p) {
                 eat(&q.x.to_le_bytes());
                 eat(&q.y.to_le_bytes());
             }
@@ -99,9 +99,9 @@ pub fn to_dxf(sheet: &Sheet) -> Result<Vec<u8>, dxf::DxfError> {
         });
     }
     for view in &sheet.views {
-        for p in &view.lines.polylines {
+        for p in view.lines.polylines() {
             let layer = if p.is_visible() { "VISIBLE" } else { "HIDDEN" };
-            drawing.add_entity(lwpolyline(layer, view.sheet_points(p).map(|q| q * model)));
+            drawing.add_entity(lwpolyline(layer, view.sheet_points(&p).map(|q| q * model)));
         }
     }
     let decor = sheet.decor();

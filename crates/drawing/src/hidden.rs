@@ -928,13 +928,9 @@ mod tests {
             DrawingView::Perspective(Some(camera)),
             &crate::draw::DrawingOptions::default(),
         );
-        let of_box: Vec<_> = drawing
-            .polylines
-            .iter()
-            .filter(|p| p.node == boxed)
-            .collect();
+        let of_box: Vec<_> = drawing.polylines().filter(|p| p.node == boxed).collect();
         assert!(!of_box.is_empty());
         assert!(of_box.iter().all(|p| !p.is_visible()));
-        assert!(drawing.polylines.iter().any(|p| p.is_visible()));
+        assert!(drawing.polylines().any(|p| p.is_visible()));
     }
 }

@@ -27,7 +27,7 @@ pub struct PieceJson {
 pub fn pieces_json(sheet: &Sheet) -> Vec<PieceJson> {
     let mut out = Vec::new();
     for view in &sheet.views {
-        for polyline in &view.lines.polylines {
+        for polyline in view.lines.polylines() {
             out.push(PieceJson {
                 view: view.lines.view.name(),
                 class: if polyline.is_visible() {
@@ -37,8 +37,8 @@ pub fn pieces_json(sheet: &Sheet) -> Vec<PieceJson> {
                 },
                 hidden_by: polyline.hidden_by,
                 node: polyline.path.to_string(),
-                sheet: view.sheet_points(polyline).map(|p| p.to_array()).collect(),
-                world: polyline.world.iter().map(|w| w.to_array()).collect(),
+                sheet: view.sheet_points(&polyline).map(|p| p.to_array()).collect(),
+                world: polyline.world().map(|w| w.to_array()).collect(),
             });
         }
     }

@@ -74,8 +74,8 @@ pub fn to_pdf(sheet: &Sheet) -> Vec<u8> {
     content.set_line_cap(LineCapStyle::RoundCap);
     content.set_line_width(VISIBLE_WIDTH as f32);
     for view in &sheet.views {
-        for p in view.lines.polylines.iter().filter(|p| p.is_visible()) {
-            polyline(&mut content, view.sheet_points(p));
+        for p in view.lines.polylines().filter(|p| p.is_visible()) {
+            polyline(&mut content, view.sheet_points(&p));
         }
     }
     content.save_state();
@@ -83,8 +83,8 @@ pub fn to_pdf(sheet: &Sheet) -> Vec<u8> {
     content.set_line_width(HIDDEN_WIDTH as f32);
     content.set_dash_pattern(HIDDEN_DASH.map(|d| d as f32), 0.0);
     for view in &sheet.views {
-        for p in view.lines.polylines.iter().filter(|p| !p.is_visible()) {
-            polyline(&mut content, view.sheet_points(p));
+        for p in view.lines.polylines().filter(|p| !p.is_visible()) {
+            polyline(&mut content, view.sheet_points(&p));
         }
     }
     content.restore_state();

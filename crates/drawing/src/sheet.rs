@@ -196,8 +196,11 @@ impl PlacedView {
     }
 
     /// A polyline's points on the sheet.
-    pub fn sheet_points<'a>(&'a self, polyline: &'a Polyline) -> impl Iterator<Item = DVec2> + 'a {
-        polyline.points.iter().map(|&p| self.to_sheet(p))
+    pub fn sheet_points<'a>(
+        &'a self,
+        polyline: &Polyline<'a>,
+    ) -> impl ExactSizeIterator<Item = DVec2> + use<'a> {
+        polyline.points().map(|p| self.to_sheet(p))
     }
 }
 

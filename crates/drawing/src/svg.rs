@@ -70,17 +70,12 @@ pub fn to_svg(sheet: &Sheet) -> String {
         let _ = writeln!(s, r#"<g id="view-{name}" class="view">"#);
         for (class, visible) in [("visible", true), ("hidden", false)] {
             let _ = writeln!(s, r#"<g id="view-{name}-{class}" class="{class}">"#);
-            for polyline in view
-                .lines
-                .polylines
-                .iter()
-                .filter(|p| p.is_visible() == visible)
-            {
-                let points: Vec<String> = view.sheet_points(polyline).map(flip).collect();
+            for polyline in view.lines.polylines().filter(|p| p.is_visible() == visible) {
+                let points: Vec<String> = view.sheet_points(&polyline).map(flip).collect();
                 let _ = writeln!(
                     s,
                     r#"<polyline data-node="{}" points="{}"/>"#,
-                    escape(&polyline.path),
+                    escape(polyline.path),
                     points.join(" ")
                 );
             }

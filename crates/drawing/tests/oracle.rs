@@ -271,8 +271,9 @@ fn check_within(scene: &Scene, view: DrawingView, what: &str, hair: f64) -> (usi
     let tolerance = 1e-9 * size.max(1.0) * 10.0;
     let hair = hair * size.max(1.0);
     let (mut visible_samples, mut hidden_samples, mut ambiguous) = (0, 0, 0);
-    for polyline in &drawing.polylines {
-        for pair in polyline.world.windows(2) {
+    for polyline in drawing.polylines() {
+        let world: Vec<DVec3> = polyline.world().collect();
+        for pair in world.windows(2) {
             let (a, b) = (pair[0], pair[1]);
             let length = (projection.project(b) - projection.project(a))
                 .truncate()
@@ -309,14 +310,11 @@ fn check_within(scene: &Scene, view: DrawingView, what: &str, hair: f64) -> (usi
     // Completeness: every seen sample of every extracted line is on a visible piece.
     let lines = extract_lines(scene, projection.viewer(), &LineOptions::default());
     let visible: Vec<(DVec2, DVec2)> = drawing
-        .polylines
-        .iter()
+        .polylines()
         .filter(|p| p.is_visible())
         .flat_map(|p| {
-            p.points
-                .windows(2)
-                .map(|w| (w[0], w[1]))
-                .collect::<Vec<_>>()
+            let points: Vec<DVec2> = p.points().collect();
+            points.windows(2).map(|w| (w[0], w[1])).collect::<Vec<_>>()
         })
         .collect();
     for line in &lines {

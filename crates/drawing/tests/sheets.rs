@@ -110,7 +110,7 @@ fn an_empty_scene_is_a_valid_empty_sheet_with_its_title_block() {
             ..SheetOptions::default()
         },
     );
-    assert!(s.views.iter().all(|v| v.lines.polylines.is_empty()));
+    assert!(s.views.iter().all(|v| v.lines.polyline_count() == 0));
     let svg = to_svg(&s);
     assert!(svg.contains(r#"id="title-block""#) && svg.contains(">empty</text>"));
     let dir = tempfile::tempdir().unwrap();
@@ -239,16 +239,15 @@ fn dxf_reads_back_in_model_units_on_its_layers() {
         .iter()
         .flat_map(|v| {
             v.lines
-                .polylines
-                .iter()
-                .map(|p| v.sheet_points(p).map(|q| q / 5.0).collect::<Vec<_>>())
+                .polylines()
+                .map(|p| v.sheet_points(&p).map(|q| q / 5.0).collect::<Vec<_>>())
                 .collect::<Vec<_>>()
         })
         .collect();
     let count = |visible: bool| {
         s.views
             .iter()
-            .flat_map(|v| &v.lines.polylines)
+            .flat_map(|v| v.lines.polylines())
             .filter(|p| p.is_visible() == visible)
             .count()
     };
@@ -328,7 +327,7 @@ fn pictorial_frames_fit_what_is_drawn_and_principal_ones_the_scene_box() {
     for v in &s.views {
         let mut lo = DVec2::INFINITY;
         let mut hi = DVec2::NEG_INFINITY;
-        for p in v.lines.polylines.iter().flat_map(|p| v.sheet_points(p)) {
+        for p in v.lines.polylines().flat_map(|p| v.sheet_points(&p)) {
             lo = lo.min(p);
             hi = hi.max(p);
         }

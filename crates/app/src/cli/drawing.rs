@@ -74,7 +74,7 @@ pub fn drawing(args: &DrawingArgs, out: &mut dyn Write, err: &mut dyn Write) -> 
         sheet
             .views
             .iter()
-            .flat_map(|v| &v.lines.polylines)
+            .flat_map(|v| v.lines.polylines())
             .fold((0, 0), |(v, h), p| {
                 if p.is_visible() {
                     (v + 1, h)

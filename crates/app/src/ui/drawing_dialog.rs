@@ -238,8 +238,8 @@ fn preview(ui: &mut egui::Ui, sheet: &Sheet) {
         painter.add(Shape::line(line.into_iter().map(to).collect(), thin));
     }
     for view in &sheet.views {
-        for p in &view.lines.polylines {
-            let points: Vec<Pos2> = view.sheet_points(p).map(to).collect();
+        for p in view.lines.polylines() {
+            let points: Vec<Pos2> = view.sheet_points(&p).map(to).collect();
             if p.is_visible() {
                 painter.add(Shape::line(points, ink));
             } else {
