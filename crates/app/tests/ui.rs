@@ -1216,3 +1216,61 @@ fn a_snapped_move_shows_its_marker_and_lands_on_the_vertex() {
     );
     assert_eq!(harness.state().state.history.undo_label(), Some("Move"));
 }
+
+/// File > Export drawing opens a window with a preview of the sheet, made on a worker
+/// thread: the default scene's views drawn on white paper.
+#[test]
+fn export_drawing_previews_the_sheet() {
+    let folder = tempfile::tempdir().unwrap();
+    let mut harness = app(folder.path());
+    harness.run();
+    harness.get_by_label("File").click();
+    harness.run();
+    harness
+        .get_by_label("Export drawing (SVG/PDF/DXF)…")
+        .click();
+    // The window repaints while the sheet is made: steps, not a settled run.
+    harness.step();
+    wait_for("the sheet's preview", || {
+        harness.step();
+        harness.query_by_label_contains("mm, scale").is_some()
+            && harness.query_by_label_contains("updating").is_none()
+    });
+    harness.run();
+    let image = harness.render().expect("render the window");
+    let pixels = Pixels {
+        width: image.width(),
+        height: image.height(),
+        rgba: image.into_raw(),
+    };
+    // The paper: the box of the white pixels.
+    let everything = egui::Rect::from_min_size(
+        egui::Pos2::ZERO,
+        egui::vec2(pixels.width as f32, pixels.height as f32),
+    );
+    let mut paper = egui::Rect::NOTHING;
+    let mut white = 0;
+    for (x, y) in pixels.coords(everything) {
+        if pixels.get(x, y)[..3] == [255, 255, 255] {
+            paper.extend_with(egui::pos2(x as f32, y as f32));
+            white += 1;
+        }
+    }
+    assert!(white > 100_000, "no sheet is shown ({white} white pixels)");
+    // Ink where the views lie: inside the border, left of the title block (bottom right).
+    let views = egui::Rect::from_min_max(
+        paper.lerp_inside(egui::vec2(0.1, 0.1)),
+        paper.lerp_inside(egui::vec2(0.55, 0.9)),
+    );
+    let (mut ink, mut all) = (0, 0);
+    for (x, y) in pixels.coords(views) {
+        all += 1;
+        if pixels.get(x, y)[..3].iter().all(|&c| c < 128) {
+            ink += 1;
+        }
+    }
+    assert!(
+        ink as f64 > 0.005 * all as f64,
+        "the preview shows no views: {ink} of {all} pixels inked"
+    );
+}

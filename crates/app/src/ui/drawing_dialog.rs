@@ -117,14 +117,17 @@ impl DrawingDialog {
         egui::Grid::new("drawing choices")
             .num_columns(2)
             .show(ui, |ui| {
-                ui.label("Views");
+                // Each choice named by the label before it, for screen readers.
+                let label = ui.label("Views");
                 egui::ComboBox::from_id_salt("drawing views")
                     .selected_text(self.request.views.label())
                     .show_ui(ui, |ui| {
                         for choice in DrawingViews::CHOICES {
                             ui.selectable_value(&mut self.request.views, choice, choice.label());
                         }
-                    });
+                    })
+                    .response
+                    .labelled_by(label.id);
                 ui.end_row();
                 ui.label("Arrangement");
                 ui.horizontal(|ui| {
@@ -140,9 +143,10 @@ impl DrawingDialog {
                     );
                 });
                 ui.end_row();
-                ui.label("Scale");
+                let label = ui.label("Scale");
                 ui.horizontal(|ui| {
-                    ui.add(egui::TextEdit::singleline(&mut self.scale_text).desired_width(60.0));
+                    ui.add(egui::TextEdit::singleline(&mut self.scale_text).desired_width(60.0))
+                        .labelled_by(label.id);
                     let text = self.scale_text.trim();
                     if text.is_empty() || text == "auto" {
                         self.request.scale = None;
@@ -160,23 +164,26 @@ impl DrawingDialog {
                 ui.label("Hidden lines");
                 ui.checkbox(&mut self.request.hidden, "dashed");
                 ui.end_row();
-                ui.label("Creases above");
+                let label = ui.label("Creases above");
                 ui.add(
                     egui::Slider::new(&mut self.request.crease_degrees, 0.0..=180.0).suffix("°"),
-                );
+                )
+                .labelled_by(label.id);
                 ui.end_row();
-                ui.label("Section");
+                let label = ui.label("Section");
                 ui.horizontal(|ui| {
-                    ui.checkbox(&mut self.use_section, "");
+                    ui.checkbox(&mut self.use_section, "").labelled_by(label.id);
                     ui.add_enabled(
                         self.use_section,
                         egui::Slider::new(&mut self.section, 0.0..=1.0),
-                    );
+                    )
+                    .labelled_by(label.id);
                 });
                 self.request.section = self.use_section.then_some(self.section);
                 ui.end_row();
-                ui.label("Oblique angle");
-                ui.add(egui::Slider::new(&mut self.request.oblique_angle, 0.0..=90.0).suffix("°"));
+                let label = ui.label("Oblique angle");
+                ui.add(egui::Slider::new(&mut self.request.oblique_angle, 0.0..=90.0).suffix("°"))
+                    .labelled_by(label.id);
                 ui.end_row();
             });
     }
