@@ -60,9 +60,10 @@ impl Occluders {
         viewer: Viewer,
         parts: &EdgeCache,
     ) -> Self {
-        // The triangles, and per triangle where it comes from: (block, mesh triangle) for the whole faces of
-        // an uncut mesh (`blocks`: the neighbours of each such node's mesh), else
-        // `NO_SOURCE`: only whole faces have neighbours to join.
+        // The triangles, and per triangle where it comes from: (block << 32 | mesh
+        // triangle) for the whole faces of an uncut mesh (`blocks`: the neighbours and
+        // triangle count of each such node's mesh), else `NO_SOURCE`: only whole faces
+        // have neighbours to join.
         let mut gathered: (Vec<[DVec3; 3]>, Vec<u64>) = Default::default();
         let mut blocks: Vec<(&[[u32; 3]], usize)> = Vec::new();
         for (_, node) in scene.nodes() {
