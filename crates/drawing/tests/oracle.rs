@@ -366,36 +366,110 @@ fn assert_judged_enough((seen, hidden, ambiguous): (usize, usize, usize), least:
     );
 }
 
-#[test]
-fn pieces_agree_with_brute_force_on_random_scenes() {
-    let mut rng = Rng(0x5EED_0FD2_A31A_6500);
+/// [`check`] of every view of `rounds` scenes made by `make` from one seed; at least
+/// `least` samples judged.
+fn check_scenes(seed: u64, rounds: usize, make: fn(&mut Rng) -> Scene, what: &str, least: usize) {
+    let mut rng = Rng(seed);
     let (mut seen_total, mut hidden_total, mut ambiguous_total) = (0, 0, 0);
-    for round in 0..6 {
-        let scene = random_scene(&mut rng);
+    for round in 0..rounds {
+        let scene = make(&mut rng);
         for view in VIEWS {
-            let (v, h, a) = check(&scene, view, &format!("scene {round}"));
+            let (v, h, a) = check(&scene, view, &format!("{what} {round}"));
             seen_total += v;
             hidden_total += h;
             ambiguous_total += a;
         }
     }
-    assert_judged_enough((seen_total, hidden_total, ambiguous_total), 1000);
+    assert_judged_enough((seen_total, hidden_total, ambiguous_total), least);
+}
+
+#[test]
+fn pieces_agree_with_brute_force_on_random_scenes() {
+    check_scenes(0x5EED_0FD2_A31A_6500, 6, random_scene, "scene", 1000);
 }
 
 #[test]
 fn pieces_agree_with_brute_force_on_crossing_sliver_rods() {
-    let mut rng = Rng(0x0D5_11FE_A5B0_2026);
-    let (mut seen_total, mut hidden_total, mut ambiguous_total) = (0, 0, 0);
-    for round in 0..1 {
-        let scene = rods_scene(&mut rng);
-        for view in VIEWS {
-            let (v, h, a) = check(&scene, view, &format!("rods {round}"));
-            seen_total += v;
-            hidden_total += h;
-            ambiguous_total += a;
-        }
+    check_scenes(0x0D5_11FE_A5B0_2026, 1, rods_scene, "rods", 300);
+}
+
+/// Open parts, whose faces turned away from the viewer hide like the others: tubes (a
+/// cylinder's side without its caps, seen inside through its ends) and boxes without a
+/// lid, placed at random so that they overlap on the sheet. Their outlines fold: at a
+/// tube's silhouette a face turned towards the viewer meets one turned away, both on one
+/// side of the edge on the sheet.
+fn open_parts_scene(rng: &mut Rng) -> Scene {
+    let mut scene = Scene::new();
+    let tube = {
+        let closed = cylinder(12);
+        // Each segment's four triangles: two of the side, then the two caps' (see
+        // `cylinder`).
+        let indices: Vec<u32> = closed
+            .triangles()
+            .chunks(4)
+            .flat_map(|segment| segment[..2].iter().flatten().copied().collect::<Vec<_>>())
+            .collect();
+        Mesh::new(
+            "tube",
+            closed.positions().to_vec(),
+            &indices,
+            None,
+            [1.0; 4],
+        )
+        .unwrap()
+    };
+    let tray = {
+        let closed = cuboid();
+        // The box without its top (+y) face, the triangles 6 and 7 (see `cuboid`).
+        let indices: Vec<u32> = closed
+            .triangles()
+            .iter()
+            .enumerate()
+            .filter(|(t, _)| *t != 6 && *t != 7)
+            .flat_map(|(_, tri)| *tri)
+            .collect();
+        Mesh::new(
+            "tray",
+            closed.positions().to_vec(),
+            &indices,
+            None,
+            [1.0; 4],
+        )
+        .unwrap()
+    };
+    let (tube, tray) = (scene.add_mesh(tube), scene.add_mesh(tray));
+    for k in 0..8 {
+        let t = Transform {
+            translation: DVec3::new(
+                rng.unit() * 2.0 - 1.0,
+                rng.unit() * 2.0 - 1.0,
+                rng.unit() * 2.0 - 1.0,
+            ),
+            rotation: DQuat::from_euler(
+                glam::EulerRot::YXZ,
+                rng.unit() * 3.0,
+                rng.unit() * 3.0,
+                0.0,
+            ),
+            scale: DVec3::new(0.6 + rng.unit(), 0.6 + rng.unit(), 0.6 + rng.unit()),
+        };
+        let mesh = if k % 2 == 0 { tube } else { tray };
+        scene
+            .add_node(None, format!("open{k}"), t, Some(mesh))
+            .unwrap();
     }
-    assert_judged_enough((seen_total, hidden_total, ambiguous_total), 300);
+    scene
+}
+
+#[test]
+fn pieces_agree_with_brute_force_on_open_parts() {
+    check_scenes(
+        0x0BE7_7A1B_5C0F_FEE5,
+        3,
+        open_parts_scene,
+        "open parts",
+        500,
+    );
 }
 
 /// Thin closed cylinders of many segments, most along the axes, placed by baking their
