@@ -291,18 +291,28 @@ pub fn draw_view_cached(
 /// The pieces (t0, t1, count) of a line `length` long on the sheet with every piece
 /// shorter than `shortest` taken into the piece before it (the first into the one after),
 /// so that a line keeps no slivers of visibility and no gaps; a line shorter than that
-/// altogether is one piece, of the count of its longest.
+/// altogether is one piece, of the count of its longest. Consecutive short pieces are
+/// first joined into one of the count of their longest: where many faces' edges lie close
+/// together the count may flicker along a stretch far longer than a sliver, which must not
+/// go into its neighbour piece by piece.
 fn absorb_short(pieces: Vec<(f64, f64, u32)>, length: f64, shortest: f64) -> Vec<(f64, f64, u32)> {
     let short = |p: &(f64, f64, u32)| (p.1 - p.0) * length < shortest;
-    if length < shortest {
-        let longest = pieces
-            .iter()
+    let longest = |run: &[(f64, f64, u32)]| {
+        run.iter()
             .max_by(|x, y| (x.1 - x.0).total_cmp(&(y.1 - y.0)))
-            .map_or(0, |p| p.2);
-        return vec![(0.0, 1.0, longest)];
+            .map_or(0, |p| p.2)
+    };
+    if length < shortest {
+        return vec![(0.0, 1.0, longest(&pieces))];
     }
+    let joined = pieces
+        .chunk_by(|x, y| short(x) && short(y))
+        .map(|run| match run {
+            [one] => *one,
+            _ => (run[0].0, run[run.len() - 1].1, longest(run)),
+        });
     let mut out: Vec<(f64, f64, u32)> = Vec::with_capacity(pieces.len());
-    for piece in pieces {
+    for piece in joined {
         let alone = out.len() == 1;
         let Some(last) = out.last_mut() else {
             out.push(piece);
@@ -704,5 +714,17 @@ mod tests {
         // A line shorter than the shortest piece is one piece of its longest part's count.
         let pieces = vec![(0.0, 0.2, 0), (0.2, 0.9, 3), (0.9, 1.0, 0)];
         assert_eq!(absorb_short(pieces, 0.5, 1.0), vec![(0.0, 1.0, 3)]);
+        // Thirty short pieces behind one and two faces in turn, 1.5 long together: one
+        // hidden piece, not taken into the visible one before them.
+        let mut pieces = vec![(0.0, 0.5, 0)];
+        pieces.extend((0..30).map(|k| {
+            let t = 0.5 + 0.005 * f64::from(k);
+            (t, t + 0.005, 1 + k % 2)
+        }));
+        pieces.push((0.65, 1.0, 0));
+        let drawn = absorb_short(pieces, 10.0, 1.0);
+        assert_eq!(drawn.len(), 3);
+        assert_eq!((drawn[0], drawn[2]), ((0.0, 0.5, 0), (drawn[1].1, 1.0, 0)));
+        assert!(drawn[1].2 > 0 && (drawn[1].1 - 0.65).abs() < 1e-12);
     }
 }
