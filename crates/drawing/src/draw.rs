@@ -230,14 +230,14 @@ pub fn draw_view_cached(
     let pieces = keep_coincident_once(pieces, &segments);
     let (chains, points) = chain(&pieces, &segments);
     drop(pieces);
-    let mut paths: Vec<(NodeId, Arc<str>)> = Vec::new();
-    for c in &chains {
-        if paths.last().is_none_or(|(node, _)| *node != c.node) {
-            paths.push((c.node, Arc::from(scene.path(c.node).unwrap_or_default())));
-        }
-    }
-    paths.sort_by_key(|(node, _)| *node);
-    paths.dedup_by_key(|(node, _)| *node);
+    // Each node's path once (its chains come once per count), by node.
+    let mut nodes: Vec<NodeId> = chains.iter().map(|c| c.node).collect();
+    nodes.sort_unstable();
+    nodes.dedup();
+    let paths: Vec<(NodeId, Arc<str>)> = nodes
+        .into_iter()
+        .map(|node| (node, Arc::from(scene.path(node).unwrap_or_default())))
+        .collect();
     let b = scene.visible_world_aabb();
     let drawn = || {
         let mut lo = DVec2::INFINITY;

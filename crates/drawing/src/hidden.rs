@@ -95,7 +95,8 @@ impl Occluders {
                 .all(|plane| world_positions.iter().all(|&p| plane.distance(p) >= 0.0));
             // A mirroring transform turns the corners' order around.
             let handedness = world.matrix3.determinant().signum();
-            let outward = parts.get(mesh_id).map(|edges| edges.outward());
+            let edges = parts.get(mesh_id);
+            let outward = edges.map(|e| e.outward());
             let turned_away = |t: usize, tri: &[u32; 3]| {
                 let Some(side) = outward.map(|o| o[t]).filter(|&side| side != 0) else {
                     return false;
@@ -110,7 +111,7 @@ impl Occluders {
                 // the least certain, and it costs little).
                 viewer.facing(normal, a) > 1e-9 * normal.length() * reach
             };
-            let neighbours = parts.get(mesh_id).map(|edges| edges.neighbours());
+            let neighbours = edges.map(|e| e.neighbours());
             if uncut {
                 let block = match neighbours {
                     Some(n) => {
