@@ -330,7 +330,20 @@ pub fn make_sheet(scene: &Scene, options: &SheetOptions) -> Sheet {
             h - 2.0 * MARGIN - TITLE_HEIGHT - 16.0,
         )
     };
+    // With nothing to fit (an empty scene, or only a point), every scale fits: 1:1 then,
+    // not the largest enlargement.
+    let nothing_to_fit = lines.iter().all(|l| {
+        let extent = l.bounds[1] - l.bounds[0];
+        !(extent.max_element() > 0.0 && extent.is_finite())
+    });
+    let one_to_one = Scale {
+        sheet: 1.0,
+        model: 1.0,
+    };
     let scale = options.scale.unwrap_or_else(|| {
+        if nothing_to_fit {
+            return one_to_one;
+        }
         let room = free(A_SIZES[1].1, A_SIZES[1].2);
         standard_scales()
             .into_iter()
@@ -339,10 +352,7 @@ pub fn make_sheet(scene: &Scene, options: &SheetOptions) -> Sheet {
                 let content = unscaled + DVec2::splat(2.0 * gap_for(unscaled));
                 content.x <= room.x && content.y <= room.y
             })
-            .unwrap_or(Scale {
-                sheet: 1.0,
-                model: 1.0,
-            })
+            .unwrap_or(one_to_one)
     });
     let factor = scale.factor();
     let (_, unscaled) = layout(&options.views, options.method, &lines, factor, 0.0);

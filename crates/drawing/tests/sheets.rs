@@ -111,8 +111,11 @@ fn an_empty_scene_is_a_valid_empty_sheet_with_its_title_block() {
         },
     );
     assert!(s.views.iter().all(|v| v.lines.polyline_count() == 0));
+    // Nothing to fit: 1:1, not the largest enlargement.
+    assert_eq!((s.scale.sheet, s.scale.model), (1.0, 1.0));
     let svg = to_svg(&s);
     assert!(svg.contains(r#"id="title-block""#) && svg.contains(">empty</text>"));
+    assert!(svg.contains("Scale 1:1<"), "the title block reads 1:1");
     let dir = tempfile::tempdir().unwrap();
     let png = rasterise_svg(dir.path(), &svg);
     assert!(
