@@ -228,26 +228,26 @@ impl Occluders {
         let q = p.truncate();
         let [a, b, c] = t.map(|v| v.truncate());
         let area = (b - a).perp_dot(c - a);
-        // Signed distances of q from the three edges, inwards positive.
         let sign = area.signum();
-        let distance = |k: usize| {
-            let (u, v) = ([a, b, c][k], [a, b, c][(k + 1) % 3]);
-            let d = v - u;
-            sign * d.perp_dot(q - u) / d.length()
-        };
-        let d = [distance(0), distance(1), distance(2)];
         // Covered: inside, or outside by no more than rounding (two faces test the edge
         // they share in their own arithmetic, and a point exactly on it must not slip
         // between them). Not by the tolerance: an edge-on face as thin as the tolerance
         // lies between a part's silhouette and the face beyond it, which would hide the
         // silhouette all along a sliver. The depth test keeps a face's own edges and
-        // coplanar neighbours visible.
-        if d.iter().any(|&x| x < -self.rounding) {
-            return false;
+        // coplanar neighbours visible. Compared as squares: the inward distance is
+        // `inward / |edge|`, and no root is needed to tell whether it is below -rounding.
+        let rounding_squared = self.rounding * self.rounding;
+        for (u, v) in [(a, b), (b, c), (c, a)] {
+            let d = v - u;
+            let inward = sign * d.perp_dot(q - u);
+            if inward < 0.0 && inward * inward > rounding_squared * d.length_squared() {
+                return false;
+            }
         }
-        let w_a = (b - q).perp_dot(c - q) / area;
-        let w_b = (c - q).perp_dot(a - q) / area;
-        let depth = w_a * t[0].z + w_b * t[1].z + (1.0 - w_a - w_b) * t[2].z;
+        // The face's depth at q, from its barycentric weights (times the area).
+        let weight_a = (b - q).perp_dot(c - q);
+        let weight_b = (c - q).perp_dot(a - q);
+        let depth = t[2].z + (weight_a * (t[0].z - t[2].z) + weight_b * (t[1].z - t[2].z)) / area;
         depth < p.z - self.epsilon
     }
 
@@ -393,41 +393,44 @@ impl Occluders {
         // (a fan of slivers all share one box's worth of space), shapes do not; a
         // triangle whose shape misses the segment is no candidate.
         let (a2, d2) = (a.truncate(), (b - a).truncate());
-        spans.extend(candidates.iter().filter_map(|&i| {
-            span_in_triangle(&self.triangles[i], a2, d2, 2.0 * self.epsilon)
-                .map(|(s0, s1)| (s0, s1, i))
-        }));
-        if spans.is_empty() {
-            pieces.push((0.0, 1.0, 0));
-            return;
-        }
         cuts.extend([0.0, 1.0]);
-        for &(_, _, i) in spans.iter() {
+        let inverse_length = d2.length().recip();
+        let nearer = DVec3::new(0.0, 0.0, self.epsilon);
+        for &i in candidates.iter() {
             let t = &self.triangles[i];
-            for k in 0..3 {
-                let (u, v) = (t[k].truncate(), t[(k + 1) % 3].truncate());
-                if self.outline[i] & (1 << k) != 0
-                    && let Some(s) = segment_crossing(a2, d2, u, v - u)
-                {
-                    cuts.push(s);
-                }
+            // The span, and where the segment crosses the triangle's outline edges.
+            let Some((s0, s1)) =
+                span_in_triangle(t, a2, d2, 2.0 * self.epsilon, self.outline[i], cuts)
+            else {
+                continue;
+            };
+            spans.push((s0, s1, i));
+            for corner in t {
                 // A vertex on the line: where a collinear edge of the triangle ends.
-                let along = (u - a2).dot(d2) / d2.length_squared();
-                if along > 0.0 && along < 1.0 && (a2 + d2 * along - u).length() <= self.epsilon {
+                let u = corner.truncate() - a2;
+                let along = u.dot(d2) * inverse_length * inverse_length;
+                if along > 0.0
+                    && along < 1.0
+                    && d2.perp_dot(u).abs() * inverse_length <= self.epsilon
+                {
                     cuts.push(along);
                 }
             }
             // Where the face comes nearer than the segment by the tolerance, from which
             // on it hides it (not where the two pierce: nearly parallel, they part by the
             // tolerance only far from there).
-            let nearer = DVec3::new(0.0, 0.0, self.epsilon);
             if let Some(s) = plane_crossing(t, a - nearer, b - nearer) {
                 cuts.push(s);
             }
         }
-        cuts.sort_by(f64::total_cmp);
+        if spans.is_empty() {
+            pieces.push((0.0, 1.0, 0));
+            return;
+        }
+        cuts.sort_unstable_by(f64::total_cmp);
         cuts.dedup();
-        spans.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
+        // Unstable is enough: (start, triangle) orders spans totally.
+        spans.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
         let mut next = 0;
         for pair in cuts.windows(2) {
             let (t0, t1) = (pair[0], pair[1]);
@@ -660,41 +663,61 @@ fn slab_box(t: &[DVec3; 3], axis: usize, s0: f64, s1: f64) -> Option<[DVec3; 2]>
 
 /// The parameters s in [0, 1] where a + s d lies in triangle `t`'s projection widened by
 /// `eps` (every inward edge distance at least -eps): one interval, as the widened
-/// triangle is convex, or `None`.
-fn span_in_triangle(t: &[DVec3; 3], a: DVec2, d: DVec2, eps: f64) -> Option<(f64, f64)> {
+/// triangle is convex, or `None`. Where it is some, also pushes to `crossings` the s in
+/// (0, 1) where the segment crosses an edge k of the triangle itself with bit k of
+/// `outline` set: where it enters or leaves the unwidened triangle through that edge.
+fn span_in_triangle(
+    t: &[DVec3; 3],
+    a: DVec2,
+    d: DVec2,
+    eps: f64,
+    outline: u8,
+    crossings: &mut Vec<f64>,
+) -> Option<(f64, f64)> {
     let v = t.map(|p| p.truncate());
     let sign = (v[1] - v[0]).perp_dot(v[2] - v[0]).signum();
     let (mut s0, mut s1) = (0.0f64, 1.0f64);
+    // Where the segment's line enters and leaves the unwidened triangle, and through
+    // which edges.
+    let (mut enter, mut enter_edge) = (f64::NEG_INFINITY, 3);
+    let (mut leave, mut leave_edge) = (f64::INFINITY, 3);
     for k in 0..3 {
         let (u, w) = (v[k], v[(k + 1) % 3]);
         let e = w - u;
-        let length = e.length();
-        // Inward distance (plus eps) at s: at_start + slope * s, kept where >= 0.
-        let at_start = sign * e.perp_dot(a - u) / length + eps;
-        let slope = sign * e.perp_dot(d) / length;
+        // Inward distance times the edge's length at s: inside + slope * s; kept
+        // where it is at least -eps times the length.
+        let inside = sign * e.perp_dot(a - u);
+        let slope = sign * e.perp_dot(d);
+        let widened = inside + eps * e.length();
         if slope == 0.0 {
-            if !(at_start >= 0.0) {
+            if !(widened >= 0.0) {
                 return None;
             }
         } else if slope > 0.0 {
-            s0 = s0.max(-at_start / slope);
+            s0 = s0.max(-widened / slope);
+            let s = -inside / slope;
+            if s > enter {
+                (enter, enter_edge) = (s, k);
+            }
         } else {
-            s1 = s1.min(-at_start / slope);
+            s1 = s1.min(-widened / slope);
+            let s = -inside / slope;
+            if s < leave {
+                (leave, leave_edge) = (s, k);
+            }
         }
     }
-    (s0 <= s1).then_some((s0, s1))
-}
-
-/// Where segment p + s d (s in (0, 1)) crosses segment u + r e (r in [0, 1]), as s.
-fn segment_crossing(p: DVec2, d: DVec2, u: DVec2, e: DVec2) -> Option<f64> {
-    let denominator = d.perp_dot(e);
-    if denominator == 0.0 {
+    if !(s0 <= s1) {
         return None;
     }
-    let w = u - p;
-    let s = w.perp_dot(e) / denominator;
-    let r = w.perp_dot(d) / denominator;
-    (s > 0.0 && s < 1.0 && (0.0..=1.0).contains(&r)).then_some(s)
+    if enter <= leave {
+        for (s, k) in [(enter, enter_edge), (leave, leave_edge)] {
+            if k < 3 && outline & (1 << k) != 0 && s > 0.0 && s < 1.0 {
+                crossings.push(s);
+            }
+        }
+    }
+    Some((s0, s1))
 }
 
 /// Where segment a-b passes through the plane of triangle `t` (depth equal), as its
@@ -814,7 +837,7 @@ mod tests {
             let d =
                 DVec2::new(unit() - 0.5, unit() - 0.5) * if round % 3 == 0 { 5.0 } else { 0.01 };
             let meets = strip.meets(a.as_vec2(), (a + d).as_vec2());
-            if span_in_triangle(&t, a, d, 2.0 * epsilon).is_some() {
+            if span_in_triangle(&t, a, d, 2.0 * epsilon, 0, &mut Vec::new()).is_some() {
                 met += 1;
                 assert!(meets, "{t:?}: segment {a} + {d} meets it but not its strip");
             } else if !meets {
