@@ -505,13 +505,10 @@ fn keep_coincident_once(pieces: Vec<Piece>, segments: &Segments) -> Vec<Piece> {
 
 /// Joins pieces of one node and one visibility that meet end to end into polylines
 /// (greedily, in piece order, so the result is fixed): the chains, visible ones first,
-/// then hidden ones, each by node, and their points one after the other.
+/// then hidden ones, each by node, and their points one after the other. Pieces of
+/// different nodes never join, so each node is chained on its own, in parallel and in
+/// cache: the same chains as chaining all pieces at once in piece order.
 fn chain(pieces: &[Piece], segments: &Segments) -> (Vec<Chain>, Vec<DVec3>) {
-    let key = |v: DVec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
-    // Every piece's two ends (end 2 i + 0 is piece i's start, 2 i + 1 its end), ordered so
-    // that the ends at one point of one group lie side by side in piece order; `place[k]`
-    // is where end k lies in `ends`, `run[j]` the range of `ends` at the same point as
-    // `ends[j]`.
     let end_point = |k: u32| {
         let p = &pieces[(k / 2) as usize];
         if k & 1 == 0 {
@@ -520,82 +517,45 @@ fn chain(pieces: &[Piece], segments: &Segments) -> (Vec<Chain>, Vec<DVec3>) {
             segments.end(p)
         }
     };
-    let end_key = |k: u32| {
-        let p = &pieces[(k / 2) as usize];
-        (segments.node(p), p.hidden_by, key(end_point(k)))
-    };
-    let ends = grouped(2 * pieces.len(), end_key, |(node, count, point)| {
-        let node = u64::from(node.index());
-        mix([node << 32 | u64::from(*count), point[0], point[1], point[2]])
-    });
-    // The group (of ends at one point) each end is in.
-    let mut group_of = vec![0u32; 2 * pieces.len()];
-    for (g, same) in ends.iter().enumerate() {
-        for &k in same {
-            group_of[k as usize] = g as u32;
-        }
+    // The pieces of each node side by side, in piece order (the lines come node by node,
+    // so this is most often the order they are in already).
+    let node_of = |i: u32| segments.node(&pieces[i as usize]);
+    let mut by_node: Vec<u32> = (0..pieces.len() as u32).collect();
+    if by_node.windows(2).any(|w| node_of(w[0]) > node_of(w[1])) {
+        by_node.par_sort_unstable_by_key(|&i| (node_of(i), i));
     }
-    let mut used = vec![false; pieces.len()];
-    // The chains in the order found: (count, node, where their points end in `refs`), and
-    // their points as ends (2 piece + 0 or 1) one after the other; the points themselves
-    // are written once, in the chains' final order.
-    let mut found: Vec<(u32, NodeId, usize)> = Vec::new();
-    let mut refs: Vec<u32> = Vec::with_capacity(pieces.len() + pieces.len() / 2);
-    let (mut after, mut before) = (Vec::new(), Vec::new());
-    for start in 0..pieces.len() {
-        if used[start] {
-            continue;
-        }
-        used[start] = true;
-        let p = &pieces[start];
-        after.clear();
-        before.clear();
-        after.extend([2 * start as u32, 2 * start as u32 + 1]);
-        // Forward from the end, then backward from the start (gathered, then prepended).
-        for forward in [true, false] {
-            // The end (2 piece + 0 or 1) at the tip.
-            let mut tip = 2 * start as u32 + u32::from(forward);
-            loop {
-                let next = ends
-                    .group(group_of[tip as usize] as usize)
-                    .iter()
-                    .find(|&&k| !used[(k / 2) as usize]);
-                // The end of the next piece at the tip.
-                let Some(&at_tip) = next else { break };
-                let j = at_tip / 2;
-                used[j as usize] = true;
-                // The piece goes on from its other end.
-                let far_end = 1 - (at_tip & 1);
-                if forward {
-                    after.push(2 * j + far_end);
-                } else {
-                    before.push(2 * j + far_end);
-                }
-                tip = 2 * j + far_end;
-            }
-        }
-        refs.extend(before.iter().rev());
-        refs.extend(&after);
-        found.push((p.hidden_by, segments.node(p), refs.len()));
-    }
-    drop((ends, group_of, used));
-    // Visible first, then by count and node, each in the order found.
-    let mut order: Vec<(u32, NodeId, u32)> = found
+    let runs: Vec<&[u32]> = by_node
+        .chunk_by(|&x, &y| node_of(x) == node_of(y))
+        .collect();
+    // Per node: its chains and their ends.
+    let per_node: Vec<NodeChains> = runs
+        .par_iter()
+        .with_min_len(16)
+        .map(|run| chain_node(run, node_of(run[0]), pieces, &end_point))
+        .collect();
+    // Visible first, then by count and node, each in the order found (by first piece).
+    let mut order: Vec<(u32, NodeId, u32, u32, u32)> = per_node
         .iter()
         .enumerate()
-        .map(|(c, &(hidden_by, node, _))| (hidden_by, node, c as u32))
+        .flat_map(|(n, (found, _))| {
+            found
+                .iter()
+                .enumerate()
+                .map(move |(c, &(count, node, first, _))| (count, node, first, n as u32, c as u32))
+        })
         .collect();
     order.par_sort_unstable();
-    let refs_of = |c: u32| {
+    let refs_of = |n: u32, c: u32| {
+        let (found, refs) = &per_node[n as usize];
         let c = c as usize;
-        let begin = if c == 0 { 0 } else { found[c - 1].2 };
-        &refs[begin..found[c].2]
+        let begin = if c == 0 { 0 } else { found[c - 1].3 };
+        &refs[begin..found[c].3]
     };
     let mut end = 0;
     let chains: Vec<Chain> = order
         .iter()
-        .map(|&(hidden_by, node, c)| {
-            end += refs_of(c).len();
+        .map(|&(hidden_by, node, _, n, c)| {
+            end += refs_of(n, c).len();
             Chain {
                 node,
                 hidden_by,
@@ -608,18 +568,100 @@ fn chain(pieces: &[Piece], segments: &Segments) -> (Vec<Chain>, Vec<DVec3>) {
     let mut jobs = Vec::new();
     let mut rest: &mut [DVec3] = &mut points;
     for block in order.chunks(4096) {
-        let length = block.iter().map(|&(_, _, c)| refs_of(c).len()).sum();
+        let length = block
+            .iter()
+            .map(|&(_, _, _, n, c)| refs_of(n, c).len())
+            .sum();
         let (head, tail) = rest.split_at_mut(length);
         jobs.push((block, head));
         rest = tail;
     }
     jobs.into_par_iter().for_each(|(block, out)| {
-        let all = block.iter().flat_map(|&(_, _, c)| refs_of(c));
+        let all = block.iter().flat_map(|&(_, _, _, n, c)| refs_of(n, c));
         for (slot, &k) in out.iter_mut().zip(all) {
             *slot = end_point(k);
         }
     });
     (chains, points)
+}
+
+/// One node's chains, each as (count, node, first piece, where its ends stop in the
+/// second list), and their ends (2 piece + 0 or 1) one after the other.
+type NodeChains = (Vec<(u32, NodeId, u32, usize)>, Vec<u32>);
+
+/// The chains of one node's pieces (`run`, in piece order), greedily in that order: each
+/// unused piece starts a chain, which goes on through the first unused piece (by end) of
+/// the same count at its end point, then back the same way from its start.
+fn chain_node(
+    run: &[u32],
+    node: NodeId,
+    pieces: &[Piece],
+    end_point: &(impl Fn(u32) -> DVec3 + Sync),
+) -> NodeChains {
+    let bits = |v: DVec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+    // The run's ends (2 r + 0 is its r-th piece's start, 2 r + 1 its end), ordered by
+    // count and point, then by end: those at one point of one count side by side, in
+    // piece order.
+    let local_end = |e: u32| 2 * run[(e / 2) as usize] + (e & 1);
+    let mut ends: Vec<(u32, [u64; 3], u32)> = (0..2 * run.len() as u32)
+        .map(|e| {
+            let k = local_end(e);
+            (pieces[(k / 2) as usize].hidden_by, bits(end_point(k)), e)
+        })
+        .collect();
+    ends.sort_unstable();
+    // Per end, the range of `ends` at its point.
+    let mut group = vec![(0u32, 0u32); ends.len()];
+    let mut from = 0;
+    for same in ends.chunk_by(|x, y| (x.0, x.1) == (y.0, y.1)) {
+        let to = from + same.len();
+        for &(_, _, e) in same {
+            group[e as usize] = (from as u32, to as u32);
+        }
+        from = to;
+    }
+    let mut used = vec![false; run.len()];
+    let mut found = Vec::new();
+    let mut refs: Vec<u32> = Vec::with_capacity(run.len() + run.len() / 2);
+    let (mut after, mut before) = (Vec::new(), Vec::new());
+    for start in 0..run.len() {
+        if used[start] {
+            continue;
+        }
+        used[start] = true;
+        after.clear();
+        before.clear();
+        after.extend([2 * start as u32, 2 * start as u32 + 1]);
+        // Forward from the end, then backward from the start (gathered, then prepended).
+        for forward in [true, false] {
+            // The end (2 r + 0 or 1) at the tip.
+            let mut tip = 2 * start as u32 + u32::from(forward);
+            loop {
+                let (from, to) = group[tip as usize];
+                let next = ends[from as usize..to as usize]
+                    .iter()
+                    .find(|&&(_, _, e)| !used[(e / 2) as usize]);
+                // The end of the next piece at the tip.
+                let Some(&(_, _, at_tip)) = next else { break };
+                let j = at_tip / 2;
+                used[j as usize] = true;
+                // The piece goes on from its other end.
+                let far_end = 1 - (at_tip & 1);
+                if forward {
+                    after.push(2 * j + far_end);
+                } else {
+                    before.push(2 * j + far_end);
+                }
+                tip = 2 * j + far_end;
+            }
+        }
+        refs.extend(before.iter().rev().map(|&e| local_end(e)));
+        refs.extend(after.iter().map(|&e| local_end(e)));
+        let first = run[start];
+        let p = &pieces[first as usize];
+        found.push((p.hidden_by, node, first, refs.len()));
+    }
+    (found, refs)
 }
 
 #[cfg(test)]
