@@ -5,7 +5,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use glam::{DVec3, Vec3, Vec3A};
 use obvhs::{aabb::Aabb as BvhAabb, cwbvh::CwBvh, ray::Ray as BvhRay};
-use riss_math::{Aabb, Ray, TriangleHit, WatertightRay};
+use riss_math::{Aabb, Ray, RayInterval, TriangleHit, WatertightRay};
 
 use crate::SceneError;
 use crate::bvh::{build_cwbvh_over, bvh_direction, split_slivers};
@@ -402,11 +402,24 @@ impl Mesh {
         ray: &Ray,
         t_min: f64,
         t_max: f64,
-        mut visit: impl FnMut(usize, TriangleHit) -> f64,
+        visit: impl FnMut(usize, TriangleHit) -> f64,
     ) {
         let Some(box_range) = self.local_aabb.intersect_ray(ray, t_max) else {
             return;
         };
+        self.raycast_entered(ray, box_range, t_min, t_max, visit);
+    }
+
+    /// [`Mesh::raycast`] for a ray whose part inside the mesh's box (its local box, slab
+    /// test up to `t_max`) is known: `box_range`.
+    pub(crate) fn raycast_entered(
+        &self,
+        ray: &Ray,
+        box_range: RayInterval,
+        t_min: f64,
+        t_max: f64,
+        mut visit: impl FnMut(usize, TriangleHit) -> f64,
+    ) {
         if box_range.t_exit < t_min {
             return;
         }

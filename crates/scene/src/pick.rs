@@ -3,6 +3,7 @@
 use glam::{DVec3, Vec3A};
 use riss_math::{Plane, Ray, TriangleHit};
 
+use crate::scene::TopLevel;
 use crate::{Mesh, Node, NodeId, Scene};
 
 /// Options of a pick.
@@ -138,6 +139,58 @@ fn kept_range(ray: &Ray, options: &PickOptions) -> Option<(f64, f64)> {
     (range.0 <= range.1).then_some(range)
 }
 
+/// Moves the world ray into a node's local frame (`local_from_world`; `None`: the
+/// identity, the ray kept as it is, no re-normalisation) and searches its mesh. `visit`
+/// gets hits with t in world units and returns the new world t_max.
+fn raycast_mesh(
+    id: NodeId,
+    mesh: &Mesh,
+    local_from_world: Option<&glam::DAffine3>,
+    ray: &Ray,
+    t_min: f64,
+    t_max: f64,
+    visit: impl FnMut(RawHit) -> f64,
+) {
+    // No world-box test here: the top level's box (or, for a handful of nodes, the mesh's
+    // own box test that follows) rejects as cheaply.
+    let Some((local_ray, scale)) = local_ray(ray, local_from_world) else {
+        return;
+    };
+    mesh.raycast(
+        &local_ray,
+        t_min * scale,
+        t_max * scale,
+        world_hits(id, scale, visit),
+    );
+}
+
+/// The world ray in a node's local frame and the local units per world unit; `None`
+/// when the transform leaves no direction.
+fn local_ray(ray: &Ray, local_from_world: Option<&glam::DAffine3>) -> Option<(Ray, f64)> {
+    match local_from_world {
+        None => Some((*ray, 1.0)),
+        Some(transform) => ray.transformed(transform).ok(),
+    }
+}
+
+/// A mesh's visitor (local hits, local t_max) for `visit` (world hits of node `id`, world
+/// t_max), `scale` local units per world unit.
+fn world_hits(
+    id: NodeId,
+    scale: f64,
+    mut visit: impl FnMut(RawHit) -> f64,
+) -> impl FnMut(usize, TriangleHit) -> f64 {
+    move |triangle, hit| {
+        let new_max = visit(RawHit {
+            node: id,
+            triangle: triangle as u32,
+            t: hit.t / scale,
+            hit,
+        });
+        new_max * scale
+    }
+}
+
 /// The world ray as obvhs traverses the top level: in f32, relative to the top level's
 /// origin (so that rounding is relative to the scene, not to the world origin).
 fn top_level_ray(ray: &Ray, top_origin: DVec3) -> obvhs::ray::Ray {
@@ -160,27 +213,27 @@ impl Scene {
     pub fn pick_with(&self, ray: &Ray, options: &PickOptions) -> Option<Hit> {
         let (t_min, t_max) = kept_range(ray, options)?;
         let mut best: Option<RawHit> = None;
-        let visit_node = |id: NodeId, best: &mut Option<RawHit>| {
+        let top = &self.top_level;
+        let visit_node = |primitive: usize, best: &mut Option<RawHit>| {
             let limit = best.map_or(t_max, |b| b.t);
-            self.raycast_node(id, ray, t_min, limit, |raw| {
+            self.raycast_entry(top, primitive, ray, t_min, limit, |raw| {
                 if best.is_none_or(|b| raw.before(&b)) {
                     *best = Some(raw);
                 }
                 best.map_or(t_max, |b| b.t)
             });
         };
-        let top = &self.top_level;
         match &top.bvh {
             None => {
-                for &id in &top.nodes {
-                    visit_node(id, &mut best);
+                for primitive in 0..top.nodes.len() {
+                    visit_node(primitive, &mut best);
                 }
             }
             Some(bvh) => {
                 let bvh_ray = top_level_ray(ray, top.origin);
                 let mut record = obvhs::ray::RayHit::none();
                 bvh.ray_traverse(bvh_ray, &mut record, |_, slot| {
-                    visit_node(top.nodes[bvh.primitive_indices[slot] as usize], &mut best);
+                    visit_node(bvh.primitive_indices[slot] as usize, &mut best);
                     // Keep entering boxes that reach the current best distance (ties).
                     best.map_or(f32::INFINITY, |b| {
                         let t = b.t as f32;
@@ -199,19 +252,19 @@ impl Scene {
             return Vec::new();
         };
         let mut hits: Vec<RawHit> = Vec::new();
-        let mut visit_node = |id: NodeId| {
-            self.raycast_node(id, ray, t_min, t_max, |raw| {
+        let top = &self.top_level;
+        let mut visit_node = |primitive: usize| {
+            self.raycast_entry(top, primitive, ray, t_min, t_max, |raw| {
                 hits.push(raw);
                 t_max
             });
         };
-        let top = &self.top_level;
         match &top.bvh {
-            None => top.nodes.iter().for_each(|&id| visit_node(id)),
+            None => (0..top.nodes.len()).for_each(&mut visit_node),
             Some(bvh) => {
                 let bvh_ray = top_level_ray(ray, top.origin);
                 bvh.ray_traverse_anyhit(bvh_ray, |_, slot| {
-                    visit_node(top.nodes[bvh.primitive_indices[slot] as usize]);
+                    visit_node(bvh.primitive_indices[slot] as usize);
                 });
             }
         }
@@ -241,19 +294,36 @@ impl Scene {
         best.and_then(|raw| self.finish_hit(ray, raw))
     }
 
-    fn raycast_node(
+    /// Searches primitive `primitive` of the top level (a pickable node) through its
+    /// entry, as [`Scene::raycast_node_any_visibility`] does through the node.
+    fn raycast_entry(
         &self,
-        id: NodeId,
+        top: &TopLevel,
+        primitive: usize,
         ray: &Ray,
         t_min: f64,
         t_max: f64,
         visit: impl FnMut(RawHit) -> f64,
     ) {
-        let Some(node) = self.node(id) else { return };
-        if !self.is_pickable(node) {
+        let entry = &top.entries[primitive];
+        let transform = (!entry.identity).then_some(&entry.local_from_world);
+        let Some((local_ray, scale)) = local_ray(ray, transform) else {
             return;
-        }
-        self.raycast_node_any_visibility(id, ray, t_min, t_max, visit);
+        };
+        let Some(box_range) = entry.local_box.intersect_ray(&local_ray, t_max * scale) else {
+            return;
+        };
+        let Some(mesh) = self.mesh(crate::MeshId(entry.mesh)) else {
+            return;
+        };
+        let id = top.nodes[primitive];
+        mesh.raycast_entered(
+            &local_ray,
+            box_range,
+            t_min * scale,
+            t_max * scale,
+            world_hits(id, scale, visit),
+        );
     }
 
     /// Moves the world ray into the node's local frame and searches its mesh. `visit`
@@ -264,33 +334,14 @@ impl Scene {
         ray: &Ray,
         t_min: f64,
         t_max: f64,
-        mut visit: impl FnMut(RawHit) -> f64,
+        visit: impl FnMut(RawHit) -> f64,
     ) {
         let Some(node) = self.node(id) else { return };
         let Some((mesh, local_from_world)) = self.node_mesh(node) else {
             return;
         };
-        // No world-box test here: the top level's box (or, for a handful of nodes, the
-        // mesh's own box test that follows) rejects as cheaply. A node placed at the
-        // identity keeps the ray as it is (no transform, no re-normalisation).
-        let (local_ray, scale) = if local_from_world == glam::DAffine3::IDENTITY {
-            (*ray, 1.0)
-        } else {
-            match ray.transformed(&local_from_world) {
-                Ok(moved) => moved,
-                Err(_) => return,
-            }
-        };
-        mesh.raycast(&local_ray, t_min * scale, t_max * scale, |triangle, hit| {
-            let t = hit.t / scale;
-            let new_max = visit(RawHit {
-                node: id,
-                triangle: triangle as u32,
-                t,
-                hit,
-            });
-            new_max * scale
-        });
+        let transform = (local_from_world != glam::DAffine3::IDENTITY).then_some(&local_from_world);
+        raycast_mesh(id, mesh, transform, ray, t_min, t_max, visit);
     }
 
     pub(crate) fn node_mesh<'a>(&'a self, node: &Node) -> Option<(&'a Mesh, glam::DAffine3)> {

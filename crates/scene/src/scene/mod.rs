@@ -184,6 +184,10 @@ pub struct SceneStats {
 pub(crate) struct TopLevel {
     /// The pickable nodes, in id order (primitive `i` of the BVH is `nodes[i]`).
     pub(crate) nodes: Vec<NodeId>,
+    /// What a pick needs of each of `nodes`, side by side: reading it through the node
+    /// and the scene's mesh list costs a cache miss or two per node a ray meets, which on
+    /// 10,000 nodes is much of the pick's time.
+    pub(crate) entries: Vec<PickEntry>,
     pub(crate) bvh: Option<CwBvh>,
     pub(crate) origin: DVec3,
     /// The padding of the f32 boxes, fixed at the build so that refits match it.
@@ -191,6 +195,19 @@ pub(crate) struct TopLevel {
     /// The BVH's summed child box area when it was built: a refit that grows it past
     /// 1.25 times rebuilds instead.
     pub(crate) built_area: f64,
+}
+
+/// A pickable node as [`TopLevel`] keeps it for picking.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PickEntry {
+    /// The node's local_from_world.
+    pub(crate) local_from_world: DAffine3,
+    /// Whether that is the identity (the ray is used as it is).
+    pub(crate) identity: bool,
+    /// The node's mesh, as its index in the scene's mesh list.
+    pub(crate) mesh: u32,
+    /// That mesh's local box: a ray that misses it never reads the mesh.
+    pub(crate) local_box: riss_math::Aabb,
 }
 
 /// Below this many pickable nodes, the top level is a plain list.
@@ -511,6 +528,7 @@ impl Scene {
             stored_triangles: self.meshes.iter().map(|m| m.triangle_count()).sum(),
             heap_bytes: self.meshes.iter().map(|m| m.heap_bytes()).sum::<usize>()
                 + self.nodes.capacity() * size_of::<Option<Node>>()
+                + self.top_level.entries.capacity() * size_of::<PickEntry>()
                 + self
                     .top_level
                     .bvh

@@ -5,7 +5,7 @@ use glam::{DAffine3, DVec3, Vec3A};
 use obvhs::aabb::Aabb as BvhAabb;
 use riss_math::DAabb;
 
-use super::{Node, NodeId, Scene, TOP_LEVEL_BRUTE_FORCE, TopLevel};
+use super::{Node, NodeId, PickEntry, Scene, TOP_LEVEL_BRUTE_FORCE, TopLevel};
 use crate::bvh::{build_cwbvh, cwbvh_area, refit_cwbvh_nodes, stale_nodes};
 
 impl Scene {
@@ -94,9 +94,9 @@ impl Scene {
     /// The refit of [`Scene::update_top_level`]; `false` when a rebuild is needed.
     fn refit_top_level(&mut self, changed: &[NodeId]) -> bool {
         let top = &self.top_level;
-        let Some(bvh) = &top.bvh else {
+        if top.bvh.is_none() {
             return false;
-        };
+        }
         // The BVH's primitives are the pickable nodes in id order.
         let mut primitives = Vec::with_capacity(changed.len());
         for &id in changed {
@@ -113,6 +113,18 @@ impl Scene {
         if primitives.is_empty() {
             return true;
         }
+        // Their transforms (or meshes' boxes) moved: their entries too.
+        for &p in &primitives {
+            let id = self.top_level.nodes[p as usize];
+            match self.pick_entry(id) {
+                Some(entry) => self.top_level.entries[p as usize] = entry,
+                None => return false,
+            }
+        }
+        let top = &self.top_level;
+        let Some(bvh) = &top.bvh else {
+            return false;
+        };
         primitives.sort_unstable();
         let stale = stale_nodes(bvh, |p| primitives.binary_search(&p).is_ok());
         // Refitted in place: a refit that fails or grows the tree too much is followed by
@@ -127,6 +139,20 @@ impl Scene {
             refit_cwbvh_nodes(&mut bvh, &stale, boxes) && cwbvh_area(&bvh) <= 1.25 * built_area;
         self.top_level.bvh = Some(bvh);
         kept
+    }
+
+    /// What a pick needs of a pickable node; `None` when it has no mesh or no inverse.
+    fn pick_entry(&self, id: NodeId) -> Option<PickEntry> {
+        let node = self.node(id)?;
+        let local_from_world = node.local_from_world?;
+        let mesh = node.mesh?;
+        let local_box = self.mesh(mesh)?.local_aabb();
+        Some(PickEntry {
+            local_from_world,
+            identity: local_from_world == DAffine3::IDENTITY,
+            mesh: mesh.0,
+            local_box,
+        })
     }
 
     /// A pickable node's f32 box for the top-level BVH: relative to `origin`, padded.
@@ -191,9 +217,17 @@ impl Scene {
         // Pad each f32 box by a small fraction of the scene's size: the f32 ray and the
         // quantised CwBvh boxes round, and the exact test happens per node in f64 anyway.
         let padding = (bounds.size().max_element() * 1e-5).max(1e-6);
+        let entries: Vec<PickEntry> = nodes
+            .iter()
+            .map(|&id| {
+                self.pick_entry(id)
+                    .expect("pickable nodes have a mesh and an inverse")
+            })
+            .collect();
         if nodes.len() <= TOP_LEVEL_BRUTE_FORCE {
             self.top_level = TopLevel {
                 nodes,
+                entries,
                 bvh: None,
                 origin,
                 padding,
@@ -209,6 +243,7 @@ impl Scene {
         let built_area = bvh.as_ref().map_or(0.0, cwbvh_area);
         self.top_level = TopLevel {
             nodes,
+            entries,
             bvh,
             origin,
             padding,
