@@ -407,14 +407,16 @@ impl Mesh {
         let Some(box_range) = self.local_aabb.intersect_ray(ray, t_max) else {
             return;
         };
-        self.raycast_entered(ray, box_range, t_min, t_max, visit);
+        self.raycast_entered(ray, &self.local_aabb, box_range, t_min, t_max, visit);
     }
 
-    /// [`Mesh::raycast`] for a ray whose part inside the mesh's box (its local box, slab
-    /// test up to `t_max`) is known: `box_range`.
+    /// [`Mesh::raycast`] for a ray whose part inside the mesh's box is known: `box_range`,
+    /// the slab test up to `t_max` of `local_box`, a copy of the mesh's local box (so that
+    /// the mesh itself is read only where the ray meets it).
     pub(crate) fn raycast_entered(
         &self,
         ray: &Ray,
+        local_box: &Aabb,
         box_range: RayInterval,
         t_min: f64,
         t_max: f64,
@@ -473,7 +475,7 @@ impl Mesh {
         // Start the f32 traversal ray where it enters the mesh box, so that its rounding
         // is relative to the mesh's size, not to the distance of the camera. A small step
         // back keeps triangles on the box face.
-        let extent = self.local_aabb.size().max_element() as f64;
+        let extent = local_box.size().max_element() as f64;
         let start = (box_range.t_enter.max(t_min) - 1e-3 * extent).max(0.0);
         let origin = ray.at(start);
         let direction = ray.direction();

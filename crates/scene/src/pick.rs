@@ -319,6 +319,7 @@ impl Scene {
         let id = top.nodes[primitive];
         mesh.raycast_entered(
             &local_ray,
+            &entry.local_box,
             box_range,
             t_min * scale,
             t_max * scale,
