@@ -521,6 +521,12 @@ impl BoxTree {
         };
         bvh.aabb_traverse(query, |bvh, node_index| {
             let node = &bvh.nodes[node_index as usize];
+            if node.prim_count == 1 {
+                // A leaf of one item has that item's box, which the traversal has just
+                // tested the same way (touching counts; the tree's boxes are finite).
+                visit(bvh.primitive_indices[node.first_index as usize] as usize);
+                return true;
+            }
             for k in node.first_index..node.first_index + node.prim_count {
                 let item = bvh.primitive_indices[k as usize] as usize;
                 if overlaps(&self.boxes[item]) {
