@@ -201,11 +201,12 @@ impl Scene {
     /// box.
     pub(super) fn rebuild_top_level(&mut self) {
         self.recompute_visible_box();
-        let nodes: Vec<NodeId> = self
+        // Pickable nodes have a mesh and an inverse, so each has its entry.
+        let (nodes, entries): (Vec<NodeId>, Vec<PickEntry>) = self
             .nodes()
             .filter(|(_, n)| self.is_pickable(n))
-            .map(|(id, _)| id)
-            .collect();
+            .filter_map(|(id, _)| Some((id, self.pick_entry(id)?)))
+            .unzip();
         let bounds = nodes.iter().fold(DAabb::EMPTY, |b, &id| {
             b.union(&self.nodes[id.0 as usize].as_ref().expect("live").world_aabb)
         });
@@ -217,13 +218,6 @@ impl Scene {
         // Pad each f32 box by a small fraction of the scene's size: the f32 ray and the
         // quantised CwBvh boxes round, and the exact test happens per node in f64 anyway.
         let padding = (bounds.size().max_element() * 1e-5).max(1e-6);
-        let entries: Vec<PickEntry> = nodes
-            .iter()
-            .map(|&id| {
-                self.pick_entry(id)
-                    .expect("pickable nodes have a mesh and an inverse")
-            })
-            .collect();
         if nodes.len() <= TOP_LEVEL_BRUTE_FORCE {
             self.top_level = TopLevel {
                 nodes,
