@@ -7,7 +7,7 @@ use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 use riss_scene::{NodeId, Scene};
 
-use crate::hidden::Occluders;
+use crate::hidden::{Classified, Occluders};
 use crate::lines::{EdgeCache, LineOptions, SectionPlane, extract_lines_cached};
 use crate::view::{DrawingView, ViewProjection};
 
@@ -199,28 +199,36 @@ pub fn draw_view_cached(
         nodes: lines.iter().map(|l| l.node).collect(),
     };
     drop(lines);
+    // Each worker keeps its buffers from task to task.
     let pieces: Vec<Piece> = segments
         .ends
         .par_chunks(LINES_PER_TASK)
         .enumerate()
-        .flat_map_iter(|(task, run)| {
-            let classified = occluders.classify_all(run);
-            run.iter()
-                .zip(classified)
-                .enumerate()
-                .filter(move |(_, ((a, b), _))| (*b - *a).truncate().length() > epsilon)
-                .flat_map(move |(k, ((a, b), pieces))| {
+        .map_init(
+            || (Classified::default(), Vec::new()),
+            |(classified, drawn), (task, run)| {
+                occluders.classify_all(run, classified);
+                let mut out = Vec::new();
+                for (k, (a, b)) in run.iter().enumerate() {
+                    let length = (*b - *a).truncate().length();
+                    if length <= epsilon {
+                        continue;
+                    }
                     let line = (task * LINES_PER_TASK + k) as u32;
-                    let pieces = absorb_short(pieces, (*b - *a).truncate().length(), shortest);
-                    pieces.into_iter().map(move |(t0, t1, hidden_by)| Piece {
-                        line,
-                        hidden_by,
-                        t0,
-                        t1,
-                    })
-                })
-        })
-        .filter(|p| options.hidden || p.hidden_by == 0)
+                    absorb_short(classified.of(k), length, shortest, drawn);
+                    out.extend(drawn.iter().filter(|p| options.hidden || p.2 == 0).map(
+                        |&(t0, t1, hidden_by)| Piece {
+                            line,
+                            hidden_by,
+                            t0,
+                            t1,
+                        },
+                    ));
+                }
+                out
+            },
+        )
+        .flatten_iter()
         .collect();
     // What the pieces were found with is no longer needed (memory at the peak).
     drop(occluders);
@@ -295,7 +303,13 @@ pub fn draw_view_cached(
 /// first joined into one of the count of their longest: where many faces' edges lie close
 /// together the count may flicker along a stretch far longer than a sliver, which must not
 /// go into its neighbour piece by piece.
-fn absorb_short(pieces: Vec<(f64, f64, u32)>, length: f64, shortest: f64) -> Vec<(f64, f64, u32)> {
+fn absorb_short(
+    pieces: &[(f64, f64, u32)],
+    length: f64,
+    shortest: f64,
+    out: &mut Vec<(f64, f64, u32)>,
+) {
+    out.clear();
     let short = |p: &(f64, f64, u32)| (p.1 - p.0) * length < shortest;
     let longest = |run: &[(f64, f64, u32)]| {
         run.iter()
@@ -303,7 +317,8 @@ fn absorb_short(pieces: Vec<(f64, f64, u32)>, length: f64, shortest: f64) -> Vec
             .map_or(0, |p| p.2)
     };
     if length < shortest {
-        return vec![(0.0, 1.0, longest(&pieces))];
+        out.push((0.0, 1.0, longest(pieces)));
+        return;
     }
     let joined = pieces
         .chunk_by(|x, y| short(x) && short(y))
@@ -311,7 +326,6 @@ fn absorb_short(pieces: Vec<(f64, f64, u32)>, length: f64, shortest: f64) -> Vec
             [one] => *one,
             _ => (run[0].0, run[run.len() - 1].1, longest(run)),
         });
-    let mut out: Vec<(f64, f64, u32)> = Vec::with_capacity(pieces.len());
     for piece in joined {
         let alone = out.len() == 1;
         let Some(last) = out.last_mut() else {
@@ -327,7 +341,6 @@ fn absorb_short(pieces: Vec<(f64, f64, u32)>, length: f64, shortest: f64) -> Vec
             out.push(piece);
         }
     }
-    out
 }
 
 /// A piece of a line: the part from `t0` to `t1` of line `line` (of [`Segments`]), with
@@ -738,24 +751,30 @@ mod tests {
         );
     }
 
+    fn absorbed(pieces: Vec<(f64, f64, u32)>, length: f64, shortest: f64) -> Vec<(f64, f64, u32)> {
+        let mut out = Vec::new();
+        absorb_short(&pieces, length, shortest, &mut out);
+        out
+    }
+
     #[test]
     fn short_pieces_go_into_their_neighbours_and_short_lines_stay_whole() {
         // A line 10 long, pieces shorter than 1 taken in: a short middle piece into the
         // one before it, whose neighbour of the same count then joins it too.
         let pieces = vec![(0.0, 0.5, 0), (0.5, 0.55, 2), (0.55, 1.0, 0)];
-        assert_eq!(absorb_short(pieces, 10.0, 1.0), vec![(0.0, 1.0, 0)]);
+        assert_eq!(absorbed(pieces, 10.0, 1.0), vec![(0.0, 1.0, 0)]);
         // A short first piece goes into the one after it.
         let pieces = vec![(0.0, 0.05, 1), (0.05, 0.6, 0), (0.6, 1.0, 2)];
         assert_eq!(
-            absorb_short(pieces, 10.0, 1.0),
+            absorbed(pieces, 10.0, 1.0),
             vec![(0.0, 0.6, 0), (0.6, 1.0, 2)]
         );
         // Pieces long enough stay as they are.
         let pieces = vec![(0.0, 0.3, 1), (0.3, 1.0, 0)];
-        assert_eq!(absorb_short(pieces.clone(), 10.0, 1.0), pieces);
+        assert_eq!(absorbed(pieces.clone(), 10.0, 1.0), pieces);
         // A line shorter than the shortest piece is one piece of its longest part's count.
         let pieces = vec![(0.0, 0.2, 0), (0.2, 0.9, 3), (0.9, 1.0, 0)];
-        assert_eq!(absorb_short(pieces, 0.5, 1.0), vec![(0.0, 1.0, 3)]);
+        assert_eq!(absorbed(pieces, 0.5, 1.0), vec![(0.0, 1.0, 3)]);
         // Thirty short pieces behind one and two faces in turn, 1.5 long together: one
         // hidden piece, not taken into the visible one before them.
         let mut pieces = vec![(0.0, 0.5, 0)];
@@ -764,7 +783,7 @@ mod tests {
             (t, t + 0.005, 1 + k % 2)
         }));
         pieces.push((0.65, 1.0, 0));
-        let drawn = absorb_short(pieces, 10.0, 1.0);
+        let drawn = absorbed(pieces, 10.0, 1.0);
         assert_eq!(drawn.len(), 3);
         assert_eq!((drawn[0], drawn[2]), ((0.0, 0.5, 0), (drawn[1].1, 1.0, 0)));
         assert!(drawn[1].2 > 0 && (drawn[1].1 - 0.65).abs() < 1e-12);

@@ -253,18 +253,21 @@ impl Occluders {
 
     /// The pieces of each view-space segment `(a, b)`: (t0, t1, triangles in front),
     /// covering [0, 1] in order, neighbours with the same count merged; the same as
-    /// classifying each on its own.
-    pub(crate) fn classify_all(&self, segments: &[(DVec3, DVec3)]) -> Vec<Vec<(f64, f64, u32)>> {
+    /// classifying each on its own. Into `into` (its buffers reused from call to call: a
+    /// sheet classifies its lines in thousands of calls).
+    pub(crate) fn classify_all(&self, segments: &[(DVec3, DVec3)], into: &mut Classified) {
         // A long line is classified in chunks, so that each occluder query's box stays
         // near the line (a long diagonal line's own box holds far more than it).
-        struct Chunk {
-            segment: usize,
-            s0: f64,
-            s1: f64,
-            a: DVec3,
-            b: DVec3,
-        }
-        let mut chunks: Vec<Chunk> = Vec::new();
+        let Classified {
+            pieces,
+            ends,
+            chunks,
+            shared,
+            scratch,
+        } = into;
+        pieces.clear();
+        ends.clear();
+        chunks.clear();
         for (segment, &(a, b)) in segments.iter().enumerate() {
             let count = ((b - a).truncate().length() / self.chunk_length)
                 .ceil()
@@ -280,9 +283,8 @@ impl Occluders {
                 }
             }));
         }
-        let mut pieces: Vec<Vec<(f64, f64, u32)>> = vec![Vec::new(); segments.len()];
-        let mut scratch = Scratch::default();
-        let mut shared: Vec<([Vec3; 2], u32)> = Vec::new();
+        // Where the current segment's pieces start in `pieces`.
+        let mut segment_start = 0;
         let mut first = 0;
         while first < chunks.len() {
             // A run of short chunks close together (the edges around a small part, the
@@ -314,24 +316,34 @@ impl Occluders {
                 None
             };
             for c in &chunks[first..end] {
-                let list = &mut pieces[c.segment];
-                self.classify_chunk(c.a, c.b, run, &mut scratch);
+                if c.s0 == 0.0 {
+                    // The segment's first chunk: the one before ends here.
+                    if let Some(last) = pieces.last_mut() {
+                        last.1 = 1.0;
+                    }
+                    if c.segment > 0 {
+                        ends.push(pieces.len());
+                    }
+                    segment_start = pieces.len();
+                }
+                self.classify_chunk(c.a, c.b, run, scratch);
                 for &(t0, t1, count) in &scratch.pieces {
                     let (u0, u1) = (c.s0 + (c.s1 - c.s0) * t0, c.s0 + (c.s1 - c.s0) * t1);
-                    match list.last_mut() {
-                        Some(last) if last.2 == count => last.1 = u1,
-                        _ => list.push((u0, u1, count)),
+                    let mine = pieces.len() > segment_start;
+                    match pieces.last_mut() {
+                        Some(last) if mine && last.2 == count => last.1 = u1,
+                        _ => pieces.push((u0, u1, count)),
                     }
                 }
             }
             first = end;
         }
-        for list in &mut pieces {
-            if let Some(last) = list.last_mut() {
-                last.1 = 1.0;
-            }
+        if let Some(last) = pieces.last_mut() {
+            last.1 = 1.0;
         }
-        pieces
+        if !segments.is_empty() {
+            ends.push(pieces.len());
+        }
     }
 
     /// The pieces of one chunk, into `scratch.pieces`; `run`: the finds of a query whose
@@ -500,6 +512,35 @@ fn outline_edges(
             edges
         })
         .collect()
+}
+
+/// The pieces of a run of segments (see [`Occluders::classify_all`]), all in one list:
+/// segment k's are `pieces[ends[k - 1]..ends[k]]`; and the buffers that made them.
+#[derive(Default)]
+pub(crate) struct Classified {
+    pieces: Vec<(f64, f64, u32)>,
+    ends: Vec<usize>,
+    chunks: Vec<Chunk>,
+    shared: Vec<([Vec3; 2], u32)>,
+    scratch: Scratch,
+}
+
+impl Classified {
+    /// The pieces of segment `k`.
+    pub(crate) fn of(&self, k: usize) -> &[(f64, f64, u32)] {
+        let start = if k == 0 { 0 } else { self.ends[k - 1] };
+        &self.pieces[start..self.ends[k]]
+    }
+}
+
+/// A stretch of a segment that one occluder query covers: from `s0` to `s1` along
+/// segment `segment`, which puts it from `a` to `b`.
+struct Chunk {
+    segment: usize,
+    s0: f64,
+    s1: f64,
+    a: DVec3,
+    b: DVec3,
 }
 
 /// The buffers one chunk's classification works in, kept from chunk to chunk (a
@@ -798,11 +839,15 @@ mod tests {
                     .iter()
                     .map(|l| (to_view(l.a), to_view(l.b)))
                     .collect();
-            let together = occluders.classify_all(&segments);
-            let alone: Vec<_> = segments
-                .iter()
-                .map(|&s| occluders.classify_all(&[s]).remove(0))
-                .collect();
+            let classify = |segments: &[(DVec3, DVec3)]| {
+                let mut classified = Classified::default();
+                occluders.classify_all(segments, &mut classified);
+                (0..segments.len())
+                    .map(|k| classified.of(k).to_vec())
+                    .collect::<Vec<_>>()
+            };
+            let together = classify(&segments);
+            let alone: Vec<_> = segments.iter().map(|&s| classify(&[s]).remove(0)).collect();
             assert_eq!(together, alone, "{view}");
             // Something is hidden, and some segments are cut into several pieces.
             assert!(together.iter().any(|p| p.iter().any(|&(_, _, c)| c > 0)));
