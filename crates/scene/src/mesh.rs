@@ -188,6 +188,21 @@ impl Mesh {
         std::mem::take(&mut self.bvh).built.into_inner().flatten()
     }
 
+    /// Whether another thread is building the BVH right now (and it is not done): what
+    /// needs it then goes through [`Mesh::stand_in_runs`] rather than wait.
+    pub(crate) fn is_bvh_building(&self) -> bool {
+        self.bvh.built.get().is_none() && self.bvh.building.load(Ordering::Acquire)
+    }
+
+    /// The stand-in's runs: each box (padded like the BVH's) with the triangles it holds.
+    pub(crate) fn stand_in_runs(&self) -> impl Iterator<Item = (&Aabb, std::ops::Range<usize>)> {
+        let count = self.triangles.len();
+        self.stand_in_boxes()
+            .iter()
+            .enumerate()
+            .map(move |(run, b)| (b, run * STAND_IN_RUN..((run + 1) * STAND_IN_RUN).min(count)))
+    }
+
     /// The stand-in's run boxes (see [`STAND_IN_RUN`]), made on first use.
     fn stand_in_boxes(&self) -> &[Aabb] {
         self.bvh.stand_in.get_or_init(|| {
@@ -598,6 +613,43 @@ mod tests {
         mesh.finish_bvh_building();
         assert!(mesh.is_bvh_ready() && mesh.has_bvh());
         let afterwards: Vec<_> = rays.iter().map(|r| scene.pick(r)).collect();
+        assert_eq!(meanwhile, afterwards);
+    }
+
+    #[test]
+    fn snaps_while_the_bvh_is_being_built_agree_with_it_and_do_not_wait() {
+        use crate::snap::SnapQuery;
+        use glam::DVec2;
+        use riss_math::{Camera, Projection, Viewport};
+        let (scene, mesh) = bumpy_grid_scene(true);
+        mesh.mark_bvh_building();
+        // Looking down onto the grid; cursors all over the pane.
+        let camera = Camera {
+            eye: DVec3::new(0.7, 0.3, 5.0),
+            center: DVec3::new(0.7, 0.3, 0.0),
+            up: DVec3::Y,
+            projection: Projection::Orthographic {
+                shear: DVec2::ZERO,
+                height: 1.2,
+                near: 0.0,
+                far: 10.0,
+            },
+        };
+        let viewport = Viewport::full(100.0, 100.0);
+        let queries: Vec<SnapQuery> = (0..64)
+            .map(|k| {
+                let cursor = DVec2::new(6.0 + 12.5 * (k % 8) as f64, 6.0 + 12.5 * (k / 8) as f64);
+                SnapQuery::new(camera, viewport, cursor)
+            })
+            .collect();
+        let meanwhile: Vec<_> = queries.iter().map(|q| scene.snap(q)).collect();
+        assert!(
+            !mesh.is_bvh_ready(),
+            "snaps during the build do not build it"
+        );
+        assert!(meanwhile.iter().filter(|s| s.is_some()).count() > 40);
+        mesh.finish_bvh_building();
+        let afterwards: Vec<_> = queries.iter().map(|q| scene.snap(q)).collect();
         assert_eq!(meanwhile, afterwards);
     }
 

@@ -203,6 +203,32 @@ impl Scene {
                 .borrow_mut()
                 .triangle(id, &world_from_local, t as u32, corners);
         };
+        if mesh.is_bvh_building() {
+            // A background thread builds the BVH: the stand-in's runs near the ray, nearest
+            // first, rather than wait for it (a snap right after opening a big file).
+            let along = |b: &riss_math::Aabb| {
+                (b.center().as_dvec3() - local_ray.origin()).dot(local_ray.direction())
+            };
+            let mut runs: Vec<(f64, std::ops::Range<usize>)> = mesh
+                .stand_in_runs()
+                .filter(|(b, _)| {
+                    let (r0, k) = local_radius(&collector.borrow());
+                    box_near_ray(
+                        widen_min(b.min.into(), DVec3::ZERO),
+                        widen_max(b.max.into(), DVec3::ZERO),
+                        &local_ray,
+                        r0,
+                        k,
+                    )
+                })
+                .map(|(b, triangles)| (along(b), triangles))
+                .collect();
+            runs.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.start.cmp(&y.1.start)));
+            runs.into_iter()
+                .flat_map(|(_, triangles)| triangles)
+                .for_each(visit);
+            return;
+        }
         match mesh.bvh() {
             None => (0..mesh.triangle_count()).for_each(visit),
             Some(bvh) => traverse_boxes(
