@@ -540,7 +540,11 @@ mod tests {
     /// A bumpy 200 x 200 grid (80,000 triangles: its BVH is deferred), turned a little;
     /// its triangles row by row, or `shuffled` (no order a stand-in box could use).
     fn bumpy_grid_scene(shuffled: bool) -> (Scene, std::sync::Arc<Mesh>) {
-        let n = 200u32;
+        bumpy_grid_scene_of(200, shuffled)
+    }
+
+    /// A bumpy n x n grid of squares (two triangles each), turned, in a scene.
+    fn bumpy_grid_scene_of(n: u32, shuffled: bool) -> (Scene, std::sync::Arc<Mesh>) {
         let positions = (0..=n)
             .flat_map(|j| {
                 (0..=n).map(move |i| {
@@ -651,6 +655,47 @@ mod tests {
         mesh.finish_bvh_building();
         let afterwards: Vec<_> = queries.iter().map(|q| scene.snap(q)).collect();
         assert_eq!(meanwhile, afterwards);
+    }
+
+    #[test]
+    fn the_background_build_lets_go_of_meshes_the_scene_dropped() {
+        use crate::import::{ImportedMesh, ImportedNode, ImportedScene};
+        // Two big meshes: the thread builds the larger one's tree first.
+        let grid = |n: u32| {
+            let (_, mesh) = bumpy_grid_scene_of(n, false);
+            ImportedMesh {
+                name: format!("grid{n}"),
+                positions: mesh.positions().to_vec(),
+                indices: mesh.triangles().as_flattened().to_vec(),
+                normals: None,
+                color: [1.0; 4],
+            }
+        };
+        let node = |mesh: usize| ImportedNode {
+            name: format!("n{mesh}"),
+            parent: None,
+            translation: DVec3::ZERO,
+            rotation: DQuat::IDENTITY,
+            scale: DVec3::ONE,
+            mesh: Some(mesh),
+            visible: true,
+        };
+        let scene = Scene::from_imported(ImportedScene {
+            nodes: vec![node(0), node(1)],
+            meshes: vec![grid(240), grid(200)],
+            warnings: Vec::new(),
+        })
+        .unwrap();
+        let smaller = scene
+            .meshes()
+            .min_by_key(|(_, m)| m.triangle_count())
+            .map(|(id, _)| std::sync::Arc::downgrade(&scene.mesh_arc(id).unwrap()))
+            .unwrap();
+        assert!(smaller.upgrade().is_some_and(|m| !m.is_bvh_ready()));
+        drop(scene);
+        // The thread is still building the larger mesh's tree; the smaller one is gone
+        // at once, not kept until the thread comes to it.
+        assert!(smaller.upgrade().is_none());
     }
 
     #[test]

@@ -314,11 +314,16 @@ impl Scene {
         for mesh in &waiting {
             mesh.mark_bvh_building();
         }
+        // The thread holds the meshes weakly: once the scene (and every copy of it) lets
+        // a mesh go, as when another file is opened, the thread skips it instead of
+        // building a tree no one will use.
         let started = std::thread::Builder::new().name("riss-bvh".into()).spawn({
-            let waiting = waiting.clone();
+            let waiting: Vec<std::sync::Weak<Mesh>> = waiting.iter().map(Arc::downgrade).collect();
             move || {
                 for mesh in waiting {
-                    mesh.finish_bvh_building();
+                    if let Some(mesh) = mesh.upgrade() {
+                        mesh.finish_bvh_building();
+                    }
                 }
             }
         });
