@@ -57,10 +57,22 @@ impl Ray {
         let origin = target_from_source.transform_point3(self.origin);
         let direction = target_from_source.transform_vector3(self.direction);
         let scale = direction.length();
-        if !(scale.is_finite() && scale > 0.0) {
+        // What `Ray::new` would do, without measuring the direction a second time (the
+        // same bits: normalising multiplies by the reciprocal of this length).
+        let reciprocal = scale.recip();
+        if !(scale.is_finite() && scale > 0.0 && reciprocal.is_finite()) {
             return Err(MathError::DegenerateDirection);
         }
-        Ok((Ray::new(origin, direction)?, scale))
+        if !origin.is_finite() {
+            return Err(MathError::NonFinite);
+        }
+        Ok((
+            Ray {
+                origin,
+                direction: direction * reciprocal,
+            },
+            scale,
+        ))
     }
 }
 
