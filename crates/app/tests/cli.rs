@@ -1433,6 +1433,69 @@ fn drawing_writes_svg_pdf_dxf_and_json_pieces() {
 }
 
 #[test]
+fn drawing_three_views_with_a_pictorial_one_keep_them_aligned() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("four.json");
+    run(&[
+        "drawing",
+        "default",
+        "--out",
+        dir.path().join("four.svg").to_str().unwrap(),
+        "--views",
+        "iso,front,top,side",
+        "--json",
+        json.to_str().unwrap(),
+    ])
+    .unwrap();
+    let pieces: Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    // Per view, the sheet x of world x = 0 and the sheet extent, from the pieces' world
+    // and sheet points (a principal view maps world x or z linearly to sheet x).
+    let frame = |view: &str| {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut samples = Vec::new();
+        for p in pieces
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|p| p["view"] == view)
+        {
+            for (w, s) in p["world"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .zip(p["sheet"].as_array().unwrap())
+            {
+                let (wx, sx) = (w[0].as_f64().unwrap(), s[0].as_f64().unwrap());
+                lo = lo.min(sx);
+                hi = hi.max(sx);
+                samples.push((wx, sx, s[1].as_f64().unwrap(), w[1].as_f64().unwrap()));
+            }
+        }
+        assert!(!samples.is_empty(), "{view} is drawn");
+        (lo, hi, samples)
+    };
+    let (front_lo, front_hi, front) = frame("front");
+    let (_, _, top) = frame("top");
+    let (iso_lo, _, _) = frame("iso");
+    // Front and top share X: the same world x lands on the same sheet x.
+    let fit = |samples: &[(f64, f64, f64, f64)]| {
+        let by_x = |x: &&(f64, f64, f64, f64), y: &&(f64, f64, f64, f64)| x.0.total_cmp(&y.0);
+        let a = *samples.iter().min_by(by_x).unwrap();
+        let b = *samples.iter().max_by(by_x).unwrap();
+        assert!(b.0 - a.0 > 0.5, "samples across the scene");
+        let slope = (b.1 - a.1) / (b.0 - a.0);
+        (slope, a.1 - slope * a.0)
+    };
+    let ((fs, fo), (ts, to)) = (fit(&front), fit(&top));
+    assert!(
+        (fs - ts).abs() < 1e-9 && (fo - to).abs() < 1e-6,
+        "front {fs} {fo}, top {ts} {to}"
+    );
+    // The isometric view is beside them, right of the front view.
+    assert!(iso_lo > front_hi && front_lo < front_hi);
+}
+
+#[test]
 fn drawing_perspective_views_look_from_the_eye_given() {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("persp.json");

@@ -139,6 +139,10 @@ pub const TITLE_HEIGHT: f64 = 30.0;
 pub enum ViewSet {
     /// Front, top and the side view of the projection method, aligned.
     ThreeViews,
+    /// The three views aligned as [`ViewSet::ThreeViews`] lays them out, and these views
+    /// in a row beside the top view, in the quadrant the three leave free (where a
+    /// drawing's pictorial view goes).
+    ThreeViewsWith(Vec<DrawingView>),
     /// These views in a row (a single pictorial view, say).
     Views(Vec<DrawingView>),
 }
@@ -148,7 +152,8 @@ pub enum ViewSet {
 pub struct SheetOptions {
     /// The views.
     pub views: ViewSet,
-    /// First or third angle (for [`ViewSet::ThreeViews`], and the title block's symbol).
+    /// First or third angle (for the three views' arrangement, and the title block's
+    /// symbol).
     pub method: ProjectionMethod,
     /// The scale; `None`: the largest ISO 5455 scale at which the views fit an A3 sheet.
     pub scale: Option<Scale>,
@@ -235,14 +240,14 @@ impl Sheet {
 
 /// The views of a [`ViewSet`] in layout order, with the side view the method asks for.
 fn views_of(set: &ViewSet, method: ProjectionMethod) -> Vec<DrawingView> {
+    let side = match method {
+        ProjectionMethod::FirstAngle => DrawingView::Left,
+        ProjectionMethod::ThirdAngle => DrawingView::Right,
+    };
+    let three = [DrawingView::Front, DrawingView::Top, side];
     match set {
-        ViewSet::ThreeViews => {
-            let side = match method {
-                ProjectionMethod::FirstAngle => DrawingView::Left,
-                ProjectionMethod::ThirdAngle => DrawingView::Right,
-            };
-            vec![DrawingView::Front, DrawingView::Top, side]
-        }
+        ViewSet::ThreeViews => three.to_vec(),
+        ViewSet::ThreeViewsWith(more) => three.iter().chain(more).copied().collect(),
         ViewSet::Views(list) => list.clone(),
     }
 }
@@ -268,22 +273,44 @@ fn layout(
 ) -> (Vec<DVec2>, DVec2) {
     let size = |v: &ViewLines| (v.bounds[1] - v.bounds[0]) * factor;
     let width = |v: &ViewLines| size(v).x.max(title_width(v.view));
+    // Front, top and side: the top shares the front's X, above or below it; the side
+    // shares its heights, to its right.
+    let three = || {
+        let (front, top, side) = (&views[0], &views[1], &views[2]);
+        let front_offset = -front.bounds[0] * factor;
+        let top_y = match method {
+            ProjectionMethod::FirstAngle => -gap - top.bounds[1].y * factor,
+            ProjectionMethod::ThirdAngle => size(front).y + gap - top.bounds[0].y * factor,
+        };
+        let top_offset = DVec2::new(front_offset.x, top_y);
+        let side_offset = DVec2::new(
+            width(front) + gap - side.bounds[0].x * factor,
+            front_offset.y,
+        );
+        vec![front_offset, top_offset, side_offset]
+    };
     let mut offsets: Vec<DVec2> = match set {
-        ViewSet::ThreeViews => {
-            let (front, top, side) = (&views[0], &views[1], &views[2]);
-            let front_offset = -front.bounds[0] * factor;
-            // Top: same x as the front (shared X); above or below it.
-            let top_y = match method {
-                ProjectionMethod::FirstAngle => -gap - top.bounds[1].y * factor,
-                ProjectionMethod::ThirdAngle => size(front).y + gap - top.bounds[0].y * factor,
-            };
-            let top_offset = DVec2::new(front_offset.x, top_y);
-            // Side: same y as the front (shared heights), to its right.
-            let side_offset = DVec2::new(
-                width(front) + gap - side.bounds[0].x * factor,
-                front_offset.y,
-            );
-            vec![front_offset, top_offset, side_offset]
+        ViewSet::ThreeViews => three(),
+        ViewSet::ThreeViewsWith(_) => {
+            let mut offsets = three();
+            let (top, side) = (&views[1], &views[2]);
+            // The free quadrant: from the side view's left edge on, level with the top
+            // view: hanging from its top edge below the front (first angle), standing on
+            // its bottom edge above it (third angle).
+            let mut x = offsets[2].x + side.bounds[0].x * factor;
+            for v in &views[3..] {
+                let y = match method {
+                    ProjectionMethod::FirstAngle => {
+                        offsets[1].y + top.bounds[1].y * factor - v.bounds[1].y * factor
+                    }
+                    ProjectionMethod::ThirdAngle => {
+                        offsets[1].y + top.bounds[0].y * factor - v.bounds[0].y * factor
+                    }
+                };
+                offsets.push(DVec2::new(x - v.bounds[0].x * factor, y));
+                x += width(v) + gap;
+            }
+            offsets
         }
         ViewSet::Views(_) => {
             let mut x = 0.0;

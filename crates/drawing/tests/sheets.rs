@@ -85,6 +85,63 @@ fn the_three_risse_share_x_and_heights_at_true_scale() {
 }
 
 #[test]
+fn pictorial_views_go_beside_the_aligned_three_in_the_free_quadrant() {
+    for method in [ProjectionMethod::FirstAngle, ProjectionMethod::ThirdAngle] {
+        let s = make_sheet(
+            &default_scene(),
+            &SheetOptions {
+                method,
+                views: ViewSet::ThreeViewsWith(vec![
+                    DrawingView::Isometric,
+                    DrawingView::Trimetric,
+                ]),
+                ..SheetOptions::default()
+            },
+        );
+        let [front, top, side, iso, tri] = &s.views[..] else {
+            panic!("five views");
+        };
+        assert_eq!(
+            [front, top, iso, tri].map(|v| v.lines.view),
+            [
+                DrawingView::Front,
+                DrawingView::Top,
+                DrawingView::Isometric,
+                DrawingView::Trimetric
+            ]
+        );
+        // The three stay aligned.
+        let on = |v: &riss_drawing::PlacedView, p: DVec3| {
+            v.to_sheet(v.lines.view.parallel().unwrap().project(p).truncate())
+        };
+        let p = DVec3::new(0.3, 1.2, -0.7);
+        assert!((on(front, p).x - on(top, p).x).abs() < 1e-9);
+        assert!((on(front, p).y - on(side, p).y).abs() < 1e-9);
+        // The pictorial views: right of the front, level with the top view (which is
+        // below the front in first angle, above it in third), in a row, overlapping no
+        // other view and clear of the title block.
+        let overlap = |a: [DVec2; 2], b: [DVec2; 2]| {
+            a[0].x < b[1].x && b[0].x < a[1].x && a[0].y < b[1].y && b[0].y < a[1].y
+        };
+        let (title_at, _) = s.title_block();
+        for (k, v) in s.views.iter().enumerate().skip(3) {
+            let [lo, hi] = v.frame();
+            assert!(lo.x > front.frame()[1].x, "{k}: right of the front");
+            assert!(
+                lo.y < top.frame()[1].y && hi.y > top.frame()[0].y,
+                "{k}: level with the top"
+            );
+            for (j, w) in s.views.iter().enumerate() {
+                assert!(j == k || !overlap(v.frame(), w.frame()), "{k} overlaps {j}");
+            }
+            assert!(lo.x >= 0.0 && lo.y >= 0.0 && hi.x <= s.width && hi.y <= s.height);
+            assert!(lo.y > title_at.y + riss_drawing::TITLE_HEIGHT || hi.x < title_at.x);
+        }
+        assert!(tri.frame()[0].x > iso.frame()[1].x, "in a row");
+    }
+}
+
+#[test]
 fn the_same_input_gives_the_same_bytes_with_any_thread_count() {
     let run = |threads: usize| {
         rayon::ThreadPoolBuilder::new()

@@ -54,8 +54,8 @@ pub fn drawing(args: &DrawingArgs, out: &mut dyn Write, err: &mut dyn Write) -> 
         Some(list) => {
             request.views = DrawingViews::One(list.0[0]);
             options = request.sheet_options();
-            options.views = riss_drawing::ViewSet::Views(
-                list.0
+            let set_up = |views: &[DrawingView]| -> Vec<DrawingView> {
+                views
                     .iter()
                     .map(|&v| match v {
                         DrawingView::Cavalier(_) => DrawingView::Cavalier(args.oblique_angle),
@@ -63,8 +63,12 @@ pub fn drawing(args: &DrawingArgs, out: &mut dyn Write, err: &mut dyn Write) -> 
                         DrawingView::Perspective(_) => DrawingView::Perspective(camera),
                         other => other,
                     })
-                    .collect(),
-            );
+                    .collect()
+            };
+            options.views = match beside_three_views(&list.0) {
+                Some(more) => riss_drawing::ViewSet::ThreeViewsWith(set_up(&more)),
+                None => riss_drawing::ViewSet::Views(set_up(&list.0)),
+            };
         }
     }
     let sheet = riss_drawing::make_sheet(&loaded.scene, &options);
@@ -129,6 +133,26 @@ fn perspective_camera(
                 "--eye {eye}, --target {target}, --near {near}: {e}"
             ))
         })
+}
+
+/// Where the list holds front, top and one side view (right or left) and more: the
+/// others, in order, to go beside the aligned three views.
+fn beside_three_views(list: &[DrawingView]) -> Option<Vec<DrawingView>> {
+    let sides = |v: &DrawingView| matches!(v, DrawingView::Right | DrawingView::Left);
+    let once = |is: &dyn Fn(&DrawingView) -> bool| list.iter().filter(|v| is(v)).count() == 1;
+    if list.len() <= 3
+        || !once(&|v| *v == DrawingView::Front)
+        || !once(&|v| *v == DrawingView::Top)
+        || !once(&sides)
+    {
+        return None;
+    }
+    Some(
+        list.iter()
+            .filter(|v| !matches!(v, DrawingView::Front | DrawingView::Top) && !sides(v))
+            .copied()
+            .collect(),
+    )
 }
 
 /// Whether the list is front, top and side (right or left) in any order: the aligned
