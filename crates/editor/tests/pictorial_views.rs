@@ -86,6 +86,38 @@ fn pictorial_panes_pick_along_their_drawings_projectors() {
 }
 
 #[test]
+fn the_export_dialog_offers_the_three_views_with_an_isometric_one() {
+    use riss_drawing::DrawingView;
+    use riss_editor::files::{DrawingRequest, DrawingViews};
+    let s = editor();
+    let choice = DrawingViews::CHOICES
+        .into_iter()
+        .find(|c| c.label() == "Three views and isometric")
+        .expect("offered");
+    let request = DrawingRequest {
+        views: choice,
+        ..DrawingRequest::default()
+    };
+    let sheet = request.sheet(&s.doc.scene);
+    let [front, top, side, iso] = &sheet.views[..] else {
+        panic!("four views")
+    };
+    assert_eq!(
+        [front, top, side, iso].map(|v| v.lines.view),
+        [
+            DrawingView::Front,
+            DrawingView::Top,
+            DrawingView::Left,
+            DrawingView::Isometric
+        ]
+    );
+    // Beside the top view (below the front in first angle), right of the front.
+    assert!(iso.frame()[0].x > front.frame()[1].x);
+    assert!(iso.frame()[1].y > top.frame()[0].y && iso.frame()[0].y < top.frame()[1].y);
+    assert!(iso.lines.polyline_count() > 0);
+}
+
+#[test]
 fn perspective_drawings_look_through_the_perspective_pane() {
     use riss_drawing::{DrawingView, ViewProjection};
     use riss_editor::files::{DrawingRequest, DrawingViews, perspective_drawing_camera};

@@ -23,14 +23,17 @@ pub const DRAWING_FORMATS: &[(&str, &[&str])] = &[
 pub enum DrawingViews {
     /// Front, top and side, aligned (the three Risse).
     ThreeViews,
+    /// The three Risse, aligned, and an isometric view in the quadrant they leave free.
+    ThreeViewsAndIsometric,
     /// One view.
     One(DrawingView),
 }
 
 impl DrawingViews {
     /// The choices of the export dialog, in its order.
-    pub const CHOICES: [DrawingViews; 13] = [
+    pub const CHOICES: [DrawingViews; 14] = [
         DrawingViews::ThreeViews,
+        DrawingViews::ThreeViewsAndIsometric,
         DrawingViews::One(DrawingView::Front),
         DrawingViews::One(DrawingView::Top),
         DrawingViews::One(DrawingView::Right),
@@ -49,6 +52,7 @@ impl DrawingViews {
     pub fn label(self) -> &'static str {
         match self {
             DrawingViews::ThreeViews => "Three views (front, top, side)",
+            DrawingViews::ThreeViewsAndIsometric => "Three views and isometric",
             DrawingViews::One(view) => view.title(),
         }
     }
@@ -100,6 +104,9 @@ impl DrawingRequest {
         let angle = self.oblique_angle;
         let views = match self.views {
             DrawingViews::ThreeViews => ViewSet::ThreeViews,
+            DrawingViews::ThreeViewsAndIsometric => {
+                ViewSet::ThreeViewsWith(vec![DrawingView::Isometric])
+            }
             DrawingViews::One(DrawingView::Cavalier(_)) => {
                 ViewSet::Views(vec![DrawingView::Cavalier(angle)])
             }
