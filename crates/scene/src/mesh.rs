@@ -467,23 +467,20 @@ impl Mesh {
             // The stand-in: the runs whose box the ray meets, nearest first, until the
             // next run's box starts beyond the nearest hit so far (one that starts exactly
             // there is still tested: ties are the caller's).
-            let mut runs: Vec<(f64, usize)> = self
-                .stand_in_boxes()
-                .iter()
-                .enumerate()
-                .filter_map(|(run, b)| {
+            let mut runs: Vec<(f64, std::ops::Range<usize>)> = self
+                .stand_in_runs()
+                .filter_map(|(b, triangles)| {
                     b.intersect_ray(ray, t_max)
                         .filter(|range| range.t_exit >= t_min)
-                        .map(|range| (range.t_enter, run))
+                        .map(|range| (range.t_enter, triangles))
                 })
                 .collect();
-            runs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            for (enter, run) in runs {
+            runs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.start.cmp(&b.1.start)));
+            for (enter, triangles) in runs {
                 if enter > t_max {
                     break;
                 }
-                let end = ((run + 1) * STAND_IN_RUN).min(self.triangles.len());
-                test_range(run * STAND_IN_RUN..end, &mut t_max);
+                test_range(triangles, &mut t_max);
             }
             return;
         };
@@ -608,16 +605,25 @@ mod tests {
                 Ray::new(at, DVec3::new(0.01 * (k % 7) as f64, 0.0, -1.0)).unwrap()
             })
             .collect();
-        let meanwhile: Vec<_> = rays.iter().map(|r| scene.pick(r)).collect();
+        during_and_after_the_build(&mesh, 300, || rays.iter().map(|r| scene.pick(r)).collect());
+    }
+
+    /// Runs `answers` while the BVH is marked as being built and after it is built:
+    /// the same answers, at least `found` of them some, and the tree not built by them.
+    fn during_and_after_the_build<T: PartialEq + std::fmt::Debug>(
+        mesh: &Mesh,
+        found: usize,
+        answers: impl Fn() -> Vec<Option<T>>,
+    ) {
+        let meanwhile = answers();
         assert!(
             !mesh.is_bvh_ready(),
-            "picks during the build do not build it"
+            "answers during the build do not build it"
         );
-        assert!(meanwhile.iter().filter(|h| h.is_some()).count() > 300);
+        assert!(meanwhile.iter().filter(|h| h.is_some()).count() > found);
         mesh.finish_bvh_building();
         assert!(mesh.is_bvh_ready() && mesh.has_bvh());
-        let afterwards: Vec<_> = rays.iter().map(|r| scene.pick(r)).collect();
-        assert_eq!(meanwhile, afterwards);
+        assert_eq!(meanwhile, answers());
     }
 
     #[test]
@@ -646,15 +652,9 @@ mod tests {
                 SnapQuery::new(camera, viewport, cursor)
             })
             .collect();
-        let meanwhile: Vec<_> = queries.iter().map(|q| scene.snap(q)).collect();
-        assert!(
-            !mesh.is_bvh_ready(),
-            "snaps during the build do not build it"
-        );
-        assert!(meanwhile.iter().filter(|s| s.is_some()).count() > 40);
-        mesh.finish_bvh_building();
-        let afterwards: Vec<_> = queries.iter().map(|q| scene.snap(q)).collect();
-        assert_eq!(meanwhile, afterwards);
+        during_and_after_the_build(&mesh, 40, || {
+            queries.iter().map(|q| scene.snap(q)).collect()
+        });
     }
 
     #[test]
