@@ -8,9 +8,15 @@
 
 use glam::{DVec2, DVec3, Vec2, Vec3};
 use rayon::prelude::*;
-use riss_scene::{BoxTree, Scene, boxes_overlap};
+use riss_scene::{BoxTree, Mesh, MeshId, Node, Scene, boxes_overlap};
 
 use crate::lines::{EdgeCache, NO_NEIGHBOUR, SectionPlane, Viewer};
+
+/// Meshes with fewer triangles than this are gathered in parallel with each other.
+const SMALL_MESH: usize = 4096;
+
+/// How many small meshes' occluders are gathered in parallel at a time.
+const NODES_PER_BATCH: usize = 256;
 
 /// The most chunks of lines that share one occluder query.
 const RUN_LENGTH: usize = 32;
@@ -60,19 +66,30 @@ impl Occluders {
         viewer: Viewer,
         parts: &EdgeCache,
     ) -> Self {
-        // The triangles, and per triangle where it comes from: (block << 32 | mesh
-        // triangle) for the whole faces of an uncut mesh (`blocks`: the neighbours and
-        // triangle count of each such node's mesh), else `NO_SOURCE`: only whole faces
-        // have neighbours to join.
-        let mut gathered: (Vec<[DVec3; 3]>, Vec<u64>) = Default::default();
+        // The shown nodes with a mesh, in id order.
+        let shown: Vec<(&Node, MeshId, &Mesh)> = scene
+            .nodes()
+            .filter(|(_, node)| node.effectively_visible() && node.local_from_world().is_some())
+            .filter_map(|(_, node)| {
+                let mesh_id = node.mesh()?;
+                Some((node, mesh_id, scene.mesh(mesh_id)?))
+            })
+            .collect();
+        // Each node whose mesh's neighbours are known has a block (used where it is uncut).
         let mut blocks: Vec<(&[[u32; 3]], usize)> = Vec::new();
-        for (_, node) in scene.nodes() {
-            if !node.effectively_visible() || node.local_from_world().is_none() {
-                continue;
-            }
-            let Some((mesh_id, mesh)) = node.mesh().and_then(|m| Some((m, scene.mesh(m)?))) else {
-                continue;
-            };
+        let block_of: Vec<u64> = shown
+            .iter()
+            .map(|&(_, mesh_id, mesh)| match parts.get(mesh_id) {
+                Some(edges) => {
+                    blocks.push((edges.neighbours(), mesh.triangle_count()));
+                    (blocks.len() as u64 - 1) << 32
+                }
+                None => NO_SOURCE,
+            })
+            .collect();
+        // The faces of node `k` into `out`.
+        let gather = |k: usize, out: &mut (Vec<[DVec3; 3]>, Vec<u64>)| {
+            let (node, mesh_id, mesh) = shown[k];
             let world = node.world_from_local();
             // Each vertex moved to world (and view) space once, not once per triangle.
             let world_positions: Vec<DVec3> = mesh
@@ -111,16 +128,9 @@ impl Occluders {
                 // the least certain, and it costs little).
                 viewer.facing(normal, a) > 1e-9 * normal.length() * reach
             };
-            let neighbours = edges.map(|e| e.neighbours());
             if uncut {
-                let block = match neighbours {
-                    Some(n) => {
-                        blocks.push((n, mesh.triangle_count()));
-                        (blocks.len() as u64 - 1) << 32
-                    }
-                    None => NO_SOURCE,
-                };
-                gathered.par_extend(
+                let block = block_of[k];
+                out.par_extend(
                     mesh.triangles()
                         .par_iter()
                         .enumerate()
@@ -136,7 +146,7 @@ impl Occluders {
                         }),
                 );
             } else {
-                gathered.par_extend(
+                out.par_extend(
                     mesh.triangles()
                         .par_iter()
                         .with_min_len(4096)
@@ -152,6 +162,41 @@ impl Occluders {
                         }),
                 );
             }
+        };
+        // The triangles, and per triangle where it comes from: (block << 32 | mesh
+        // triangle) for the whole faces of an uncut mesh (`blocks`: the neighbours and
+        // triangle count of each such node's mesh), else `NO_SOURCE`: only whole faces
+        // have neighbours to join.
+        // A big mesh is gathered in parallel; small ones (a hierarchy's thousands) in
+        // parallel with each other, a batch of neighbours at a time, in node order.
+        let mut gathered: (Vec<[DVec3; 3]>, Vec<u64>) = Default::default();
+        let mut k = 0;
+        while k < shown.len() {
+            if shown[k].2.triangle_count() >= SMALL_MESH {
+                gather(k, &mut gathered);
+                k += 1;
+                continue;
+            }
+            let mut end = k;
+            while end < shown.len()
+                && end - k < NODES_PER_BATCH
+                && shown[end].2.triangle_count() < SMALL_MESH
+            {
+                end += 1;
+            }
+            let batch: Vec<(Vec<[DVec3; 3]>, Vec<u64>)> = (k..end)
+                .into_par_iter()
+                .map(|k| {
+                    let mut out = Default::default();
+                    gather(k, &mut out);
+                    out
+                })
+                .collect();
+            for (triangles, sources) in batch {
+                gathered.0.extend(triangles);
+                gathered.1.extend(sources);
+            }
+            k = end;
         }
         let (mut triangles, mut sources) = gathered;
         let extent = view_extent(&triangles);

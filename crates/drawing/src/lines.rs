@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use glam::{DAffine3, DVec3};
 use rayon::prelude::*;
 use riss_scene::topology::Regions;
-use riss_scene::{Mesh, MeshId, NodeId, Scene};
+use riss_scene::{Mesh, MeshId, Node, NodeId, Scene};
 
 /// What makes a line a line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
@@ -308,6 +308,9 @@ fn part_orientations(mesh: &Mesh, half: &[(u32, u32, u32)]) -> Vec<i8> {
         .collect()
 }
 
+/// How many nodes' lines are extracted in parallel at a time.
+const NODES_PER_BATCH: usize = 256;
+
 /// The welded edges of meshes, kept across the views of one sheet (they do not depend on
 /// the view).
 #[derive(Default)]
@@ -320,6 +323,7 @@ impl EdgeCache {
     }
 
     /// The edges of `mesh` (made and kept on first use).
+    #[cfg(test)]
     pub(crate) fn edges(&mut self, id: MeshId, mesh: &Mesh) -> &MeshEdges {
         self.0.entry(id).or_insert_with(|| MeshEdges::of(mesh))
     }
@@ -351,34 +355,56 @@ pub fn extract_lines_cached(
     options: &LineOptions,
     cache: &mut EdgeCache,
 ) -> Vec<Line> {
-    let mut out = Vec::new();
     let cos_crease = options.crease_degrees.clamp(0.0, 180.0).to_radians().cos();
-    for (id, node) in scene.nodes() {
-        if !node.effectively_visible() {
-            continue;
-        }
-        let Some(mesh_id) = node.mesh() else { continue };
-        let Some(mesh) = scene.mesh(mesh_id) else {
-            continue;
+    // The shown nodes with a mesh, in id order.
+    let shown: Vec<(NodeId, &Node, MeshId, &Mesh)> = scene
+        .nodes()
+        .filter(|(_, node)| node.effectively_visible() && node.local_from_world().is_some())
+        .filter_map(|(id, node)| {
+            let mesh_id = node.mesh()?;
+            Some((id, node, mesh_id, scene.mesh(mesh_id)?))
+        })
+        .collect();
+    // The edges of meshes not yet in the cache, each made once, meshes in parallel (a
+    // hierarchy has thousands of small ones).
+    let mut missing: Vec<(MeshId, &Mesh)> = shown
+        .iter()
+        .filter(|(_, _, mesh_id, _)| cache.get(*mesh_id).is_none())
+        .map(|&(_, _, mesh_id, mesh)| (mesh_id, mesh))
+        .collect();
+    missing.sort_unstable_by_key(|(mesh_id, _)| *mesh_id);
+    missing.dedup_by_key(|(mesh_id, _)| *mesh_id);
+    let made: Vec<(MeshId, MeshEdges)> = missing
+        .into_par_iter()
+        .map(|(mesh_id, mesh)| (mesh_id, MeshEdges::of(mesh)))
+        .collect();
+    cache.0.extend(made);
+    let cache = &*cache;
+    let node_lines_of = |&(id, node, mesh_id, mesh): &(NodeId, &Node, MeshId, &Mesh)| {
+        let Some(edges) = cache.get(mesh_id) else {
+            return Vec::new();
         };
-        if node.local_from_world().is_none() {
-            continue;
-        }
-        let edges = cache.edges(mesh_id, mesh);
         let world = node.world_from_local();
-        out.extend(node_lines(id, mesh, edges, &world, viewer, cos_crease));
+        let mut lines = node_lines(id, mesh, edges, &world, viewer, cos_crease);
         if let Some(plane) = &options.section {
-            for t in 0..mesh.triangle_count() {
+            lines.extend((0..mesh.triangle_count()).filter_map(|t| {
                 let tri = mesh.triangle_vertices(t).map(|p| world.transform_point3(p));
-                if let Some((a, b)) = plane.cut_triangle(tri) {
-                    out.push(Line {
-                        node: id,
-                        kind: LineKind::Section,
-                        a,
-                        b,
-                    });
-                }
-            }
+                plane.cut_triangle(tri).map(|(a, b)| Line {
+                    node: id,
+                    kind: LineKind::Section,
+                    a,
+                    b,
+                })
+            }));
+        }
+        lines
+    };
+    // Nodes in parallel, a batch at a time, so that only a batch's lines are held twice.
+    let mut out = Vec::new();
+    for batch in shown.chunks(NODES_PER_BATCH) {
+        let lines: Vec<Vec<Line>> = batch.par_iter().map(node_lines_of).collect();
+        for node in lines {
+            out.extend(node);
         }
     }
     if let Some(plane) = &options.section {
