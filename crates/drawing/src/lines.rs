@@ -176,21 +176,27 @@ impl MeshEdges {
         // (lower welded vertex, higher, triangle << 1 | whether it runs from higher to
         // lower). Triangle numbers fit in 31 bits: 2^31 triangles take 24 GiB of indices
         // alone.
-        let mut half: Vec<(u32, u32, u32)> = Vec::with_capacity(mesh.triangle_count() * 3);
-        for (t, tri) in mesh.triangles().iter().enumerate() {
+        let half_edges = |(t, tri): (usize, &[u32; 3])| {
             let w = tri.map(|v| ids[v as usize]);
-            if w[0] == w[1] || w[1] == w[2] || w[0] == w[2] {
-                continue;
-            }
             let [a, b, c] = mesh.triangle_vertices(t);
-            if (b - a).cross(c - a) == DVec3::ZERO {
-                continue;
-            }
-            for k in 0..3 {
-                let (x, y) = (w[k], w[(k + 1) % 3]);
-                half.push((x.min(y), x.max(y), (t as u32) << 1 | u32::from(x > y)));
-            }
-        }
+            let kept =
+                w[0] != w[1] && w[1] != w[2] && w[0] != w[2] && (b - a).cross(c - a) != DVec3::ZERO;
+            kept.then(|| {
+                (0..3).map(move |k| {
+                    let (x, y) = (w[k], w[(k + 1) % 3]);
+                    (x.min(y), x.max(y), (t as u32) << 1 | u32::from(x > y))
+                })
+            })
+            .into_iter()
+            .flatten()
+        };
+        let mut half: Vec<(u32, u32, u32)> = mesh
+            .triangles()
+            .par_iter()
+            .enumerate()
+            .with_min_len(4096)
+            .flat_map_iter(half_edges)
+            .collect();
         half.par_sort_unstable();
         let mut ends = Vec::new();
         let mut start = Vec::new();

@@ -5,6 +5,7 @@
 use std::collections::HashMap;
 
 use glam::{DVec3, Vec3};
+use rayon::prelude::*;
 use riss_math::DAabb;
 
 use crate::Mesh;
@@ -20,16 +21,50 @@ fn weld_key(p: Vec3) -> [u32; 3] {
 /// first appearance) and the number of welded vertices: the one weld of select linked,
 /// loose parts, vertex moves and the drawings' edges.
 pub fn welded_vertex_ids(positions: &[Vec3]) -> (Vec<u32>, usize) {
-    let mut welded: HashMap<[u32; 3], u32> = HashMap::with_capacity(positions.len());
-    let ids = positions
-        .iter()
-        .map(|&p| {
-            let next = welded.len() as u32;
-            *welded.entry(weld_key(p)).or_insert(next)
-        })
+    if positions.len() < PARALLEL_WELD_VERTICES {
+        let mut welded: HashMap<[u32; 3], u32> = HashMap::with_capacity(positions.len());
+        let ids = positions
+            .iter()
+            .map(|&p| {
+                let next = welded.len() as u32;
+                *welded.entry(weld_key(p)).or_insert(next)
+            })
+            .collect();
+        return (ids, welded.len());
+    }
+    // Big meshes: the vertices sorted by position (and index) in parallel, so that equal
+    // positions come together, the first of each in front; the same numbering.
+    let mut keyed: Vec<([u32; 3], u32)> = positions
+        .par_iter()
+        .enumerate()
+        .map(|(i, &p)| (weld_key(p), i as u32))
         .collect();
-    (ids, welded.len())
+    keyed.par_sort_unstable();
+    // Each vertex's first equal (itself where it comes first).
+    let mut first = vec![0u32; positions.len()];
+    for same in keyed.chunk_by(|x, y| x.0 == y.0) {
+        for &(_, i) in same {
+            first[i as usize] = same[0].1;
+        }
+    }
+    drop(keyed);
+    // Numbered in order of first appearance: a vertex's first equal comes before it.
+    let mut ids = vec![0u32; positions.len()];
+    let mut count = 0;
+    for i in 0..positions.len() {
+        let f = first[i] as usize;
+        if f == i {
+            ids[i] = count;
+            count += 1;
+        } else {
+            ids[i] = ids[f];
+        }
+    }
+    (ids, count as usize)
 }
+
+/// From this many vertices on, [`welded_vertex_ids`] sorts in parallel instead of hashing.
+const PARALLEL_WELD_VERTICES: usize = 1 << 16;
 
 /// Union-find over triangle indices (regions of a mesh's triangles).
 #[derive(Debug, Clone)]
@@ -262,4 +297,49 @@ pub fn welded_vertices_of(mesh: &Mesh, triangles: &[u32]) -> Vec<u32> {
     (0..mesh.positions().len() as u32)
         .filter(|&v| wanted.contains(welded[v as usize]))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use super::{PARALLEL_WELD_VERTICES, welded_vertex_ids};
+
+    /// Welding by hashing, numbered in order of first appearance: the reference.
+    fn hashed(positions: &[Vec3]) -> (Vec<u32>, usize) {
+        let mut seen = std::collections::HashMap::new();
+        let ids = positions
+            .iter()
+            .map(|p| {
+                let next = seen.len() as u32;
+                *seen
+                    .entry([p.x + 0.0, p.y + 0.0, p.z + 0.0].map(f32::to_bits))
+                    .or_insert(next)
+            })
+            .collect();
+        (ids, seen.len())
+    }
+
+    #[test]
+    fn big_meshes_weld_in_parallel_to_the_same_ids() {
+        // Many repeats of a few thousand positions, signed zeros among them.
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 33) as u32
+        };
+        let values = [-0.0, 0.0, 1.0, -1.0, 0.5, 1e-30, 3.25, 7.0];
+        let positions: Vec<Vec3> = (0..3 * PARALLEL_WELD_VERTICES)
+            .map(|_| {
+                let mut pick = || values[(next() % values.len() as u32) as usize];
+                Vec3::new(pick(), pick(), pick())
+            })
+            .collect();
+        let (ids, count) = welded_vertex_ids(&positions);
+        // Seven values per coordinate once -0.0 welds with 0.0; every combination occurs.
+        assert_eq!(count, 7 * 7 * 7);
+        assert_eq!((ids, count), hashed(&positions));
+    }
 }
