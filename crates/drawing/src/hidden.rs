@@ -406,12 +406,16 @@ impl Occluders {
             candidates,
             spans,
             cuts,
+            windows,
+            covering,
             active,
             pieces,
         } = scratch;
         candidates.clear();
         spans.clear();
         cuts.clear();
+        windows.clear();
+        covering.clear();
         active.clear();
         pieces.clear();
         // Only triangles reaching nearer than the segment's far end by more than the
@@ -486,20 +490,31 @@ impl Occluders {
         }
         cuts.sort_unstable_by(f64::total_cmp);
         cuts.dedup();
-        // Unstable is enough: (start, triangle) orders spans totally.
-        spans.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.2.cmp(&y.2)));
-        let mut next = 0;
-        for pair in cuts.windows(2) {
+        // The pieces between the cuts, each tested at its middle.
+        windows.extend(cuts.windows(2).filter_map(|pair| {
             let (t0, t1) = (pair[0], pair[1]);
-            if t1 <= t0 {
-                continue;
+            (t1 > t0).then_some((t0, t1, 0.5 * (t0 + t1)))
+        }));
+        // The pieces whose middle each span holds: lo..hi. Most spans of a long line
+        // behind many faces hold none (a face crossing it narrowly between two cuts):
+        // they are dropped here, instead of sorted and swept past.
+        covering.extend(spans.iter().filter_map(|&(s0, s1, i)| {
+            let lo = windows.partition_point(|w| w.2 < s0);
+            if !windows.get(lo).is_some_and(|w| w.2 <= s1) {
+                return None;
             }
-            let m = 0.5 * (t0 + t1);
-            while next < spans.len() && spans[next].0 <= m {
-                active.push((spans[next].1, spans[next].2));
+            let hi = lo + 1 + windows[lo + 1..].partition_point(|w| w.2 <= s1);
+            Some((lo as u32, hi as u32, i))
+        }));
+        covering.sort_unstable_by_key(|c| c.0);
+        let mut next = 0;
+        for (k, &(t0, t1, m)) in windows.iter().enumerate() {
+            let k = k as u32;
+            while next < covering.len() && covering[next].0 <= k {
+                active.push((covering[next].1, covering[next].2));
                 next += 1;
             }
-            active.retain(|&(end, _)| end >= m);
+            active.retain(|&(end, _)| end > k);
             let mid = a + (b - a) * m;
             let count = active.iter().filter(|&&(_, i)| self.hides(i, mid)).count() as u32;
             match pieces.last_mut() {
@@ -598,8 +613,13 @@ struct Scratch {
     spans: Vec<(f64, f64, usize)>,
     /// Where visibility may change along the chunk.
     cuts: Vec<f64>,
-    /// The spans over the piece the sweep is at: (where it ends, triangle).
-    active: Vec<(f64, usize)>,
+    /// The pieces between the cuts: (t0, t1, middle).
+    windows: Vec<(f64, f64, f64)>,
+    /// Per span that holds the middle of some of them, those pieces: (first, past the
+    /// last, triangle).
+    covering: Vec<(u32, u32, usize)>,
+    /// The spans over the piece the sweep is at: (past its last piece, triangle).
+    active: Vec<(u32, usize)>,
     /// The chunk's pieces: (t0, t1, triangles in front).
     pieces: Vec<(f64, f64, u32)>,
 }
