@@ -428,19 +428,201 @@ pub(crate) fn cwbvh_area(bvh: &CwBvh) -> f64 {
 
 /// A BVH over boxes for region queries, built with the guards of the mesh BVHs: when
 /// obvhs cannot build one safely (non-finite or huge boxes, thousands of equal centres),
-/// every box is tested instead. What other crates (riss-drawing's occluder search) use,
-/// so that obvhs's traversal and its pitfalls stay in one place.
+/// every box is tested instead. obvhs's binary PLOC tree is collapsed to four children
+/// per node, whose boxes a query tests together. What other crates (riss-drawing's
+/// occluder search) use, so that the tree and its pitfalls stay in one place.
 #[derive(Clone)]
 pub struct BoxTree {
     boxes: Vec<BvhAabb>,
-    bvh: Option<obvhs::bvh2::Bvh2>,
+    tree: Option<WideTree>,
+}
+
+/// A binary tree collapsed to four children per node, their boxes side by side so that
+/// a query tests all four at once.
+#[derive(Clone)]
+struct WideTree {
+    nodes: Vec<WideNode>,
+    /// The binary tree's leaves of several items: (first, count) into `items`.
+    leaves: Vec<(u32, u32)>,
+    /// The items in leaf order (the binary tree's primitive indices).
+    items: Vec<u32>,
+}
+
+/// Four children: their boxes (per axis, per child) and what each is: [`WideTree`] node
+/// `k`, or `LEAF_ITEM | item`, or `LEAF_RANGE | leaf`; empty children have NaN boxes,
+/// which no test passes.
+#[derive(Clone, Copy)]
+#[repr(C, align(64))]
+struct WideNode {
+    min: [[f32; 4]; 3],
+    max: [[f32; 4]; 3],
+    child: [u32; 4],
+}
+
+/// A child of a [`WideNode`] that is one item (its box is the item's).
+const LEAF_ITEM: u32 = 1 << 31;
+/// A child of a [`WideNode`] that is a leaf of several items (`WideTree::leaves`).
+const LEAF_RANGE: u32 = 1 << 30;
+/// What remains of a child's word once its kind is taken off.
+const CHILD_INDEX: u32 = LEAF_RANGE - 1;
+
+impl WideTree {
+    /// Collapses `bvh` (binary, its root at node 0), or `None` where its indices do not
+    /// fit the children's 30 bits.
+    fn collapse(bvh: &obvhs::bvh2::Bvh2) -> Option<Self> {
+        if bvh.nodes.is_empty()
+            || bvh.nodes.len() > CHILD_INDEX as usize
+            || bvh.primitive_indices.len() > CHILD_INDEX as usize
+        {
+            return None;
+        }
+        let mut tree = Self {
+            nodes: Vec::with_capacity(bvh.nodes.len() / 3 + 1),
+            leaves: Vec::new(),
+            items: bvh.primitive_indices.clone(),
+        };
+        // (binary node, wide node it becomes), a wide node for every binary node kept
+        // inner; the root is one, even when it is a leaf (a node with one child).
+        let mut pending = vec![(0u32, 0u32)];
+        tree.nodes.push(WideNode::EMPTY);
+        while let Some((binary, wide)) = pending.pop() {
+            let root = &bvh.nodes[binary as usize];
+            // The binary node's children, the largest inner one opened while room is left.
+            let mut children: Vec<u32> = if root.is_leaf() {
+                vec![binary]
+            } else {
+                vec![root.first_index, root.first_index + 1]
+            };
+            while children.len() < 4 {
+                let widest = children
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, c)| !bvh.nodes[**c as usize].is_leaf())
+                    .max_by(|a, b| {
+                        let area = |c: u32| bvh.nodes[c as usize].aabb().half_area();
+                        area(*a.1).total_cmp(&area(*b.1))
+                    })
+                    .map(|(k, _)| k);
+                let Some(k) = widest else { break };
+                let opened = bvh.nodes[children[k] as usize].first_index;
+                children[k] = opened;
+                children.push(opened + 1);
+            }
+            let mut node = WideNode::EMPTY;
+            for (k, &c) in children.iter().enumerate() {
+                let child = &bvh.nodes[c as usize];
+                let aabb = child.aabb();
+                for axis in 0..3 {
+                    node.min[axis][k] = aabb.min[axis];
+                    node.max[axis][k] = aabb.max[axis];
+                }
+                node.child[k] = if !child.is_leaf() {
+                    let index = tree.nodes.len() as u32;
+                    tree.nodes.push(WideNode::EMPTY);
+                    pending.push((c, index));
+                    index
+                } else if child.prim_count == 1 {
+                    LEAF_ITEM | child.first_index
+                } else {
+                    tree.leaves.push((child.first_index, child.prim_count));
+                    LEAF_RANGE | (tree.leaves.len() as u32 - 1)
+                };
+            }
+            tree.nodes[wide as usize] = node;
+        }
+        (tree.leaves.len() <= CHILD_INDEX as usize).then_some(tree)
+    }
+
+    /// Calls `visit` with every item of the tree's leaves whose box overlaps `query`
+    /// (`boxes`: the items' boxes, for leaves of several).
+    fn query(&self, boxes: &[BvhAabb], query: &BvhAabb, visit: &mut impl FnMut(usize)) {
+        let overlaps = |b: &BvhAabb| b.min.cmple(query.max).all() && b.max.cmpge(query.min).all();
+        let (lo, hi) = (query.min.to_array(), query.max.to_array());
+        let mut stack = QueryStack::default();
+        stack.push(0);
+        while let Some(index) = stack.pop() {
+            let node = &self.nodes[index as usize];
+            // All four children at once (no early exit, so that the tests vectorise).
+            let mut hit = [true; 4];
+            for axis in 0..3 {
+                for (k, hit) in hit.iter_mut().enumerate() {
+                    *hit &= (node.min[axis][k] <= hi[axis]) & (node.max[axis][k] >= lo[axis]);
+                }
+            }
+            for (&hit, &child) in hit.iter().zip(&node.child) {
+                if !hit {
+                    continue;
+                }
+                if child & LEAF_ITEM != 0 {
+                    // A one-item leaf's box is the item's, just tested the same way.
+                    visit(self.items[(child & !LEAF_ITEM) as usize] as usize);
+                } else if child & LEAF_RANGE != 0 {
+                    let (first, count) = self.leaves[(child & CHILD_INDEX) as usize];
+                    for &item in &self.items[first as usize..(first + count) as usize] {
+                        if overlaps(&boxes[item as usize]) {
+                            visit(item as usize);
+                        }
+                    }
+                } else {
+                    stack.push(child);
+                }
+            }
+        }
+    }
+}
+
+/// A query's stack of nodes to visit: in place while it is shallow (no allocation for a
+/// query of a sound tree), on the heap beyond.
+struct QueryStack {
+    shallow: [u32; 64],
+    len: usize,
+    deep: Vec<u32>,
+}
+
+impl Default for QueryStack {
+    fn default() -> Self {
+        Self {
+            shallow: [0; 64],
+            len: 0,
+            deep: Vec::new(),
+        }
+    }
+}
+
+impl QueryStack {
+    fn push(&mut self, node: u32) {
+        if self.len < self.shallow.len() {
+            self.shallow[self.len] = node;
+            self.len += 1;
+        } else {
+            self.deep.push(node);
+        }
+    }
+
+    /// The node pushed last (the deep part holds the later pushes).
+    fn pop(&mut self) -> Option<u32> {
+        if let Some(node) = self.deep.pop() {
+            return Some(node);
+        }
+        self.len = self.len.checked_sub(1)?;
+        Some(self.shallow[self.len])
+    }
+}
+
+impl WideNode {
+    /// A node without children.
+    const EMPTY: Self = Self {
+        min: [[f32::NAN; 4]; 3],
+        max: [[f32::NAN; 4]; 3],
+        child: [0; 4],
+    };
 }
 
 impl std::fmt::Debug for BoxTree {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("BoxTree")
             .field("boxes", &self.boxes.len())
-            .field("bvh", &self.bvh.is_some())
+            .field("tree", &self.tree.is_some())
             .finish()
     }
 }
@@ -463,19 +645,21 @@ impl BoxTree {
                 )
             })
             .collect();
-        let bvh = (boxes.len() > 8 && bvh_build_is_safe(&boxes)).then(|| {
-            let bvh = PlocBuilder::with_capacity(boxes.len()).build(
-                PlocSearchDistance::Minimum,
-                &boxes,
-                (0..boxes.len() as u32).collect(),
-                SortPrecision::U64,
-                1,
-            );
-            // No reinsertion pass: region queries gain little from it, and a drawing
-            // builds a tree per view.
-            bvh
-        });
-        Self { boxes, bvh }
+        let tree = (boxes.len() > 8 && bvh_build_is_safe(&boxes))
+            .then(|| {
+                // No reinsertion pass: region queries gain little from it, and a drawing
+                // builds a tree per view.
+                let bvh = PlocBuilder::with_capacity(boxes.len()).build(
+                    PlocSearchDistance::Minimum,
+                    &boxes,
+                    (0..boxes.len() as u32).collect(),
+                    SortPrecision::U64,
+                    1,
+                );
+                WideTree::collapse(&bvh)
+            })
+            .flatten();
+        Self { boxes, tree }
     }
 
     /// Number of boxes.
@@ -511,7 +695,7 @@ impl BoxTree {
         let [lo, hi] = Self::query_box(min, max);
         let query = BvhAabb::new(lo.into(), hi.into());
         let overlaps = |b: &BvhAabb| b.min.cmple(query.max).all() && b.max.cmpge(query.min).all();
-        let Some(bvh) = &self.bvh else {
+        let Some(tree) = &self.tree else {
             for (i, b) in self.boxes.iter().enumerate() {
                 if overlaps(b) {
                     visit(i);
@@ -519,22 +703,7 @@ impl BoxTree {
             }
             return;
         };
-        bvh.aabb_traverse(query, |bvh, node_index| {
-            let node = &bvh.nodes[node_index as usize];
-            if node.prim_count == 1 {
-                // A leaf of one item has that item's box, which the traversal has just
-                // tested the same way (touching counts; the tree's boxes are finite).
-                visit(bvh.primitive_indices[node.first_index as usize] as usize);
-                return true;
-            }
-            for k in node.first_index..node.first_index + node.prim_count {
-                let item = bvh.primitive_indices[k as usize] as usize;
-                if overlaps(&self.boxes[item]) {
-                    visit(item);
-                }
-            }
-            true
-        });
+        tree.query(&self.boxes, &query, &mut visit);
     }
 }
 
@@ -542,4 +711,77 @@ impl BoxTree {
 /// [`BoxTree::query`], for filtering its finds for a smaller box the same way.
 pub fn boxes_overlap(a: &[Vec3; 2], b: &[Vec3; 2]) -> bool {
     a[0].cmple(b[1]).all() && a[1].cmpge(b[0]).all()
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::DVec3;
+
+    use super::{BoxTree, boxes_overlap};
+
+    /// Items `query` finds, sorted, and those the brute force over every box finds.
+    fn found_and_expected(tree: &BoxTree, min: DVec3, max: DVec3) -> (Vec<usize>, Vec<usize>) {
+        let mut found = Vec::new();
+        tree.query(min, max, |i| found.push(i));
+        found.sort_unstable();
+        let query = BoxTree::query_box(min, max);
+        let expected = (0..tree.len())
+            .filter(|&i| boxes_overlap(&tree.item_box(i), &query))
+            .collect();
+        (found, expected)
+    }
+
+    #[test]
+    fn queries_find_every_overlapping_box_once() {
+        let mut state = 99u64;
+        let mut unit = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        // Small, long, flat and repeated boxes, enough of them for a deep tree.
+        let mut boxes = Vec::new();
+        for k in 0..20_000 {
+            let corner = DVec3::new(unit(), unit(), unit()) * 100.0;
+            let size = match k % 4 {
+                0 => DVec3::new(unit(), unit(), unit()),
+                1 => DVec3::new(30.0 * unit(), 0.01, 0.01),
+                2 => DVec3::new(unit(), unit(), 0.0),
+                _ => DVec3::splat(0.5),
+            };
+            boxes.push([corner, corner + size]);
+            if k % 50 == 0 {
+                boxes.push([corner, corner + size]);
+            }
+        }
+        let tree = BoxTree::new(boxes.iter().copied());
+        assert!(tree.tree.is_some(), "a tree is built for these boxes");
+        let mut nonempty = 0;
+        for q in 0..300 {
+            let corner = DVec3::new(unit(), unit(), unit()) * 100.0;
+            let size = DVec3::new(unit(), unit(), unit()) * if q % 3 == 0 { 20.0 } else { 2.0 };
+            let (min, max) = match q % 5 {
+                // Unbounded in depth, as the occluder queries are.
+                0 => (
+                    DVec3::new(corner.x, corner.y, f64::NEG_INFINITY),
+                    corner + size,
+                ),
+                // A point.
+                1 => (corner, corner),
+                _ => (corner, corner + size),
+            };
+            let (found, expected) = found_and_expected(&tree, min, max);
+            assert_eq!(found, expected, "query {q}");
+            nonempty += usize::from(!found.is_empty());
+        }
+        assert!(nonempty > 100, "most queries find something ({nonempty})");
+        // Everything, and nothing.
+        let all = DVec3::splat(f64::INFINITY);
+        let (found, expected) = found_and_expected(&tree, -all, all);
+        assert_eq!(found.len(), boxes.len());
+        assert_eq!(found, expected);
+        let (found, _) = found_and_expected(&tree, DVec3::splat(500.0), DVec3::splat(600.0));
+        assert!(found.is_empty());
+    }
 }
