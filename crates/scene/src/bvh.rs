@@ -488,13 +488,13 @@ impl WideTree {
         while let Some((binary, wide)) = pending.pop() {
             let root = &bvh.nodes[binary as usize];
             // The binary node's children, the largest inner one opened while room is left.
-            let mut children: Vec<u32> = if root.is_leaf() {
-                vec![binary]
+            let (mut children, mut count) = if root.is_leaf() {
+                ([binary, 0, 0, 0], 1)
             } else {
-                vec![root.first_index, root.first_index + 1]
+                ([root.first_index, root.first_index + 1, 0, 0], 2)
             };
-            while children.len() < 4 {
-                let widest = children
+            while count < 4 {
+                let widest = children[..count]
                     .iter()
                     .enumerate()
                     .filter(|(_, c)| !bvh.nodes[**c as usize].is_leaf())
@@ -506,10 +506,11 @@ impl WideTree {
                 let Some(k) = widest else { break };
                 let opened = bvh.nodes[children[k] as usize].first_index;
                 children[k] = opened;
-                children.push(opened + 1);
+                children[count] = opened + 1;
+                count += 1;
             }
             let mut node = WideNode::EMPTY;
-            for (k, &c) in children.iter().enumerate() {
+            for (k, &c) in children[..count].iter().enumerate() {
                 let child = &bvh.nodes[c as usize];
                 let aabb = child.aabb();
                 for axis in 0..3 {
