@@ -591,6 +591,7 @@ impl Default for QueryStack {
 }
 
 impl QueryStack {
+    #[inline]
     fn push(&mut self, node: u32) {
         if self.len < self.shallow.len() {
             self.shallow[self.len] = node;
@@ -601,6 +602,7 @@ impl QueryStack {
     }
 
     /// The node pushed last (the deep part holds the later pushes).
+    #[inline]
     fn pop(&mut self) -> Option<u32> {
         if let Some(node) = self.deep.pop() {
             return Some(node);
@@ -674,6 +676,7 @@ impl BoxTree {
     }
 
     /// The f32 box the tree keeps for `item` (the one given, rounded outwards).
+    #[inline]
     pub fn item_box(&self, item: usize) -> [Vec3; 2] {
         let b = &self.boxes[item];
         [b.min.into(), b.max.into()]
@@ -682,6 +685,7 @@ impl BoxTree {
     /// The f32 box that [`BoxTree::query`] tests the items' boxes against for `[min,
     /// max]` (rounded outwards): an item is found where [`boxes_overlap`] holds for the
     /// two.
+    #[inline]
     pub fn query_box(min: DVec3, max: DVec3) -> [Vec3; 2] {
         let (lo, hi) = (min.as_vec3(), max.as_vec3());
         [
@@ -710,6 +714,7 @@ impl BoxTree {
 
 /// Whether two `[min, max]` boxes overlap (touching counts): the test of
 /// [`BoxTree::query`], for filtering its finds for a smaller box the same way.
+#[inline]
 pub fn boxes_overlap(a: &[Vec3; 2], b: &[Vec3; 2]) -> bool {
     a[0].cmple(b[1]).all() && a[1].cmpge(b[0]).all()
 }
