@@ -493,20 +493,28 @@ impl WideTree {
             } else {
                 ([root.first_index, root.first_index + 1, 0, 0], 2)
             };
+            // Each child's half area, or None for a leaf (read once per child).
+            let opening = |c: u32| {
+                let node = &bvh.nodes[c as usize];
+                (!node.is_leaf()).then(|| node.aabb().half_area())
+            };
+            let mut areas = [None; 4];
+            for k in 0..count {
+                areas[k] = opening(children[k]);
+            }
             while count < 4 {
-                let widest = children[..count]
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, c)| !bvh.nodes[**c as usize].is_leaf())
-                    .max_by(|a, b| {
-                        let area = |c: u32| bvh.nodes[c as usize].aabb().half_area();
-                        area(*a.1).total_cmp(&area(*b.1))
-                    })
-                    .map(|(k, _)| k);
-                let Some(k) = widest else { break };
+                let mut widest: Option<(usize, f32)> = None;
+                for (k, area) in areas[..count].iter().enumerate() {
+                    if let Some(area) = *area
+                        && widest.is_none_or(|(_, w)| area > w)
+                    {
+                        widest = Some((k, area));
+                    }
+                }
+                let Some((k, _)) = widest else { break };
                 let opened = bvh.nodes[children[k] as usize].first_index;
-                children[k] = opened;
-                children[count] = opened + 1;
+                (children[k], children[count]) = (opened, opened + 1);
+                (areas[k], areas[count]) = (opening(opened), opening(opened + 1));
                 count += 1;
             }
             let mut node = WideNode::EMPTY;
