@@ -469,7 +469,7 @@ const CHILD_INDEX: u32 = LEAF_RANGE - 1;
 impl WideTree {
     /// Collapses `bvh` (binary, its root at node 0), or `None` where its indices do not
     /// fit the children's 30 bits.
-    fn collapse(bvh: &obvhs::bvh2::Bvh2) -> Option<Self> {
+    fn collapse(mut bvh: obvhs::bvh2::Bvh2) -> Option<Self> {
         if bvh.nodes.is_empty()
             || bvh.nodes.len() > CHILD_INDEX as usize
             || bvh.primitive_indices.len() > CHILD_INDEX as usize
@@ -479,7 +479,8 @@ impl WideTree {
         let mut tree = Self {
             nodes: Vec::with_capacity(bvh.nodes.len() / 3 + 1),
             leaves: Vec::new(),
-            items: bvh.primitive_indices.clone(),
+            // Moved, not copied: the binary tree is dropped after its collapse.
+            items: std::mem::take(&mut bvh.primitive_indices),
         };
         // (binary node, wide node it becomes), a wide node for every binary node kept
         // inner; the root is one, even when it is a leaf (a node with one child).
@@ -667,7 +668,7 @@ impl BoxTree {
                     SortPrecision::U64,
                     1,
                 );
-                WideTree::collapse(&bvh)
+                WideTree::collapse(bvh)
             })
             .flatten();
         Self { boxes, tree }
@@ -747,13 +748,8 @@ mod tests {
 
     #[test]
     fn queries_find_every_overlapping_box_once() {
-        let mut state = 99u64;
-        let mut unit = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut random = crate::test_random::TestRandom::new(99);
+        let mut unit = || random.unit();
         // Small, long, flat and repeated boxes, enough of them for a deep tree.
         let mut boxes = Vec::new();
         for k in 0..20_000 {

@@ -31,6 +31,8 @@ mod pick;
 mod scene;
 pub mod selection;
 pub mod snap;
+#[cfg(test)]
+mod test_random;
 pub mod topology;
 mod transform;
 

@@ -559,12 +559,9 @@ mod tests {
             })
             .collect();
         if shuffled {
-            let mut state = 0x5EED_u64;
+            let mut random = crate::test_random::TestRandom::new(0x5EED);
             for i in (1..triangles.len()).rev() {
-                state = state
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                triangles.swap(i, (state >> 33) as usize % (i + 1));
+                triangles.swap(i, random.next_u32() as usize % (i + 1));
             }
         }
         let indices: Vec<u32> = triangles.into_iter().flatten().collect();

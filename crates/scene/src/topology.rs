@@ -323,13 +323,8 @@ mod tests {
     #[test]
     fn big_meshes_weld_in_parallel_to_the_same_ids() {
         // Many repeats of a few thousand positions, signed zeros among them.
-        let mut state = 12345u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 33) as u32
-        };
+        let mut random = crate::test_random::TestRandom::new(12345);
+        let mut next = || random.next_u32();
         let values = [-0.0, 0.0, 1.0, -1.0, 0.5, 1e-30, 3.25, 7.0];
         let positions: Vec<Vec3> = (0..3 * PARALLEL_WELD_VERTICES)
             .map(|_| {
