@@ -2,8 +2,8 @@
 //! bench's 1M-triangle meshes (the bumpy sphere, the 2000 cylinders, the 10k-node
 //! hierarchy with a mesh per node) and the default scene, side by side
 //! with a brute-force reference (every line against every triangle) on meshes small
-//! enough for it, printed as ratios; with the peak resident memory per triangle of a
-//! drawing.
+//! enough for it, printed as ratios; with the peak memory per triangle of a drawing: the
+//! heap it allocates at most (every allocation counted) and the resident set it adds.
 //! Targets: three views of 1M triangles in under 3 s on the 2-core machine, under 500
 //! bytes per triangle. (axiolid-hidden-lines, the exact peer the issue names, needs Rust
 //! 1.99 in every published version; the toolchain here is 1.95.)
@@ -22,6 +22,73 @@ use riss_drawing::lines::{LineOptions, extract_lines};
 use riss_drawing::{DrawingView, ProjectionMethod, SheetOptions, make_sheet};
 use riss_scene::Scene;
 
+/// Every allocation of the bench counted, so that a sheet's peak is the heap it holds at
+/// most, whatever ran before it: the resident set (also printed) depends on what glibc's
+/// arenas kept from earlier scenes and from freed big blocks.
+#[allow(unsafe_code)]
+mod counting {
+    use std::alloc::{GlobalAlloc, Layout, System};
+    use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
+
+    static LIVE: AtomicUsize = AtomicUsize::new(0);
+    static PEAK: AtomicUsize = AtomicUsize::new(0);
+
+    /// The system allocator, counting the bytes live and their high-water mark.
+    pub struct Counting;
+
+    fn grown(bytes: usize) {
+        let now = LIVE.fetch_add(bytes, Relaxed) + bytes;
+        PEAK.fetch_max(now, Relaxed);
+    }
+
+    // SAFETY: every call is passed on to the system allocator unchanged; only counters
+    // are updated beside it.
+    unsafe impl GlobalAlloc for Counting {
+        unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+            grown(layout.size());
+            // SAFETY: the caller's layout, as GlobalAlloc::alloc requires.
+            unsafe { System.alloc(layout) }
+        }
+
+        unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+            grown(layout.size());
+            // SAFETY: as above.
+            unsafe { System.alloc_zeroed(layout) }
+        }
+
+        unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+            LIVE.fetch_sub(layout.size(), Relaxed);
+            // SAFETY: `ptr` came from this allocator with `layout`.
+            unsafe { System.dealloc(ptr, layout) }
+        }
+
+        unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+            // Counted as the new block allocated before the old one is freed, as a move
+            // would be.
+            grown(new_size);
+            // SAFETY: `ptr` came from this allocator with `layout`.
+            let moved = unsafe { System.realloc(ptr, layout, new_size) };
+            LIVE.fetch_sub(layout.size(), Relaxed);
+            moved
+        }
+    }
+
+    /// Starts a new high-water mark at the bytes live now; returns them.
+    pub fn reset_peak() -> usize {
+        let now = LIVE.load(Relaxed);
+        PEAK.store(now, Relaxed);
+        now
+    }
+
+    /// The high-water mark since the last [`reset_peak`].
+    pub fn peak() -> usize {
+        PEAK.load(Relaxed)
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: counting::Counting = counting::Counting;
+
 /// A line of /proc/self/status in bytes (`VmRSS`, `VmHWM`); 0 where there is none.
 fn status_bytes(field: &str) -> usize {
     std::fs::read_to_string("/proc/self/status")
@@ -35,15 +102,28 @@ fn status_bytes(field: &str) -> usize {
         .map_or(0, |kb| kb * 1024)
 }
 
-/// One three-view sheet: its visible length (sheet mm), time, and the peak resident
-/// memory it added (Linux: the high-water mark reset through /proc/self/clear_refs).
-fn draw_three_views(scene: &Scene) -> (f64, Duration, usize) {
+/// The memory a sheet took at most, in bytes.
+#[derive(Debug, Clone, Copy)]
+struct Peaks {
+    /// The heap allocated beyond what was live before.
+    heap: usize,
+    /// The resident set added (Linux: the high-water mark reset through
+    /// /proc/self/clear_refs).
+    resident: usize,
+}
+
+/// One three-view sheet: its visible length (sheet mm), time, and its memory peaks.
+fn draw_three_views(scene: &Scene) -> (f64, Duration, Peaks) {
     let _ = std::fs::write("/proc/self/clear_refs", "5");
     let before = status_bytes("VmRSS:");
+    let live = counting::reset_peak();
     let start = Instant::now();
     let sheet = make_sheet(scene, &SheetOptions::default());
     let elapsed = start.elapsed();
-    let peak = status_bytes("VmHWM:").saturating_sub(before);
+    let peak = Peaks {
+        heap: counting::peak() - live,
+        resident: status_bytes("VmHWM:").saturating_sub(before),
+    };
     let length = sheet
         .views
         .iter()
@@ -209,19 +289,20 @@ fn main() {
         let best = first.min(second);
         summary.push(format!(
             "{name} ({triangles} triangles): three views {:.0} ms (best of 2; target < 3000: {}), \
-             peak {:.0} bytes per triangle (target < 500: {})",
+             heap peak {:.0} bytes per triangle (target < 500: {}), resident set added {:.0}",
             best.as_secs_f64() * 1e3,
             if best.as_secs_f64() < 3.0 {
                 "met"
             } else {
                 "MISSED"
             },
-            peak as f64 / triangles as f64,
-            if (peak as f64) < 500.0 * triangles as f64 {
+            peak.heap as f64 / triangles as f64,
+            if (peak.heap as f64) < 500.0 * triangles as f64 {
                 "met"
             } else {
                 "MISSED"
             },
+            peak.resident as f64 / triangles as f64,
         ));
     }
     criterion.final_summary();

@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use riss_scene::{NodeId, Scene};
 
 use crate::hidden::{Classified, Occluders};
-use crate::lines::{EdgeCache, LineOptions, SectionPlane, extract_lines_cached};
+use crate::lines::{EdgeCache, KeepEdges, LineOptions, SectionPlane, extract_lines_cached};
 use crate::view::{DrawingView, ViewProjection};
 
 /// Lines handed to a thread at a time: consecutive lines (one part's edges) share
@@ -170,6 +170,17 @@ pub fn draw_view_cached(
     options: &DrawingOptions,
     cache: &mut EdgeCache,
 ) -> ViewLines {
+    draw_view_with(scene, view, options, cache, KeepEdges::Yes)
+}
+
+/// [`draw_view_cached`], emptying `cache` early where `keep` says no view follows.
+pub(crate) fn draw_view_with(
+    scene: &Scene,
+    view: DrawingView,
+    options: &DrawingOptions,
+    cache: &mut EdgeCache,
+    keep: KeepEdges,
+) -> ViewLines {
     let projection = view.projection(scene);
     let section = options
         .section
@@ -186,11 +197,8 @@ pub fn draw_view_cached(
         cache,
     );
     let to_view = |p: DVec3| projection.project(p);
-    let clips: Vec<SectionPlane> = section.into_iter().chain(near).collect();
-    let occluders = Occluders::new(scene, &to_view, &clips, projection.viewer(), cache);
-    let epsilon = occluders.epsilon;
-    let shortest = 100.0 * epsilon;
-    // The lines in view space; the pieces refer to them.
+    // The lines in view space; the pieces refer to them. Made before the occluders, so
+    // that the world lines are gone while those are gathered (memory at the peak).
     let segments = Segments {
         ends: lines
             .par_iter()
@@ -199,6 +207,10 @@ pub fn draw_view_cached(
         nodes: lines.iter().map(|l| l.node).collect(),
     };
     drop(lines);
+    let clips: Vec<SectionPlane> = section.into_iter().chain(near).collect();
+    let occluders = Occluders::new(scene, &to_view, &clips, projection.viewer(), cache, keep);
+    let epsilon = occluders.epsilon;
+    let shortest = 100.0 * epsilon;
     // Each worker keeps its buffers from task to task.
     let pieces: Vec<Piece> = segments
         .ends
@@ -546,29 +558,34 @@ fn chain(pieces: &[Piece], segments: &Segments) -> (Vec<Chain>, Vec<DVec3>) {
         .with_min_len(16)
         .map(|run| chain_node(run, node_of(run[0]), pieces, &end_point))
         .collect();
-    // Visible first, then by count and node, each in the order found (by first piece).
-    let mut order: Vec<(u32, NodeId, u32, u32, u32)> = per_node
+    drop(runs);
+    drop(by_node);
+    // Visible first, then by count and node, each in the order found (by first piece,
+    // which no two chains share: the fields after it never decide), with the node's
+    // chain's ends as a range of its list.
+    let mut order: Vec<(u32, NodeId, u32, u32, u32, u32)> = per_node
         .iter()
         .enumerate()
         .flat_map(|(n, (found, _))| {
             found
                 .iter()
                 .enumerate()
-                .map(move |(c, &(count, node, first, _))| (count, node, first, n as u32, c as u32))
+                .map(move |(c, &(count, node, first, stop))| {
+                    let begin = if c == 0 { 0 } else { found[c - 1].3 };
+                    (count, node, first, n as u32, begin as u32, stop as u32)
+                })
         })
         .collect();
+    // Only the ends are needed from here on (memory at the peak).
+    let per_node: Vec<Vec<u32>> = per_node.into_iter().map(|(_, refs)| refs).collect();
     order.par_sort_unstable();
-    let refs_of = |n: u32, c: u32| {
-        let (found, refs) = &per_node[n as usize];
-        let c = c as usize;
-        let begin = if c == 0 { 0 } else { found[c - 1].3 };
-        &refs[begin..found[c].3]
-    };
+    let refs_of =
+        |n: u32, begin: u32, stop: u32| &per_node[n as usize][begin as usize..stop as usize];
     let mut end = 0;
     let chains: Vec<Chain> = order
         .iter()
-        .map(|&(hidden_by, node, _, n, c)| {
-            end += refs_of(n, c).len();
+        .map(|&(hidden_by, node, _, _, begin, stop)| {
+            end += (stop - begin) as usize;
             Chain {
                 node,
                 hidden_by,
@@ -583,14 +600,16 @@ fn chain(pieces: &[Piece], segments: &Segments) -> (Vec<Chain>, Vec<DVec3>) {
     for block in order.chunks(4096) {
         let length = block
             .iter()
-            .map(|&(_, _, _, n, c)| refs_of(n, c).len())
+            .map(|&(_, _, _, _, begin, stop)| (stop - begin) as usize)
             .sum();
         let (head, tail) = rest.split_at_mut(length);
         jobs.push((block, head));
         rest = tail;
     }
     jobs.into_par_iter().for_each(|(block, out)| {
-        let all = block.iter().flat_map(|&(_, _, _, n, c)| refs_of(n, c));
+        let all = block
+            .iter()
+            .flat_map(|&(_, _, _, n, begin, stop)| refs_of(n, begin, stop));
         for (slot, &k) in out.iter_mut().zip(all) {
             *slot = end_point(k);
         }

@@ -10,7 +10,7 @@ use glam::{DVec2, DVec3, Vec2, Vec3};
 use rayon::prelude::*;
 use riss_scene::{BoxTree, Mesh, MeshId, Node, Scene, boxes_overlap};
 
-use crate::lines::{EdgeCache, NO_NEIGHBOUR, SectionPlane, Viewer};
+use crate::lines::{EdgeCache, KeepEdges, NO_NEIGHBOUR, SectionPlane, Viewer};
 
 /// Meshes with fewer triangles than this are gathered in parallel with each other.
 const SMALL_MESH: usize = 4096;
@@ -64,8 +64,10 @@ impl Occluders {
         to_view: &(dyn Fn(DVec3) -> DVec3 + Sync),
         clips: &[SectionPlane],
         viewer: Viewer,
-        parts: &EdgeCache,
+        parts: &mut EdgeCache,
+        keep: KeepEdges,
     ) -> Self {
+        let edges = &*parts;
         // The shown nodes with a mesh, in id order.
         let shown: Vec<(&Node, MeshId, &Mesh)> = scene
             .nodes()
@@ -79,7 +81,7 @@ impl Occluders {
         let mut blocks: Vec<(&[[u32; 3]], usize)> = Vec::new();
         let block_of: Vec<u64> = shown
             .iter()
-            .map(|&(_, mesh_id, mesh)| match parts.get(mesh_id) {
+            .map(|&(_, mesh_id, mesh)| match edges.get(mesh_id) {
                 Some(edges) => {
                     blocks.push((edges.neighbours(), mesh.triangle_count()));
                     (blocks.len() as u64 - 1) << 32
@@ -112,7 +114,7 @@ impl Occluders {
                 .all(|plane| world_positions.iter().all(|&p| plane.distance(p) >= 0.0));
             // A mirroring transform turns the corners' order around.
             let handedness = world.matrix3.determinant().signum();
-            let edges = parts.get(mesh_id);
+            let edges = edges.get(mesh_id);
             let outward = edges.map(|e| e.outward());
             let turned_away = |t: usize, tri: &[u32; 3]| {
                 let Some(side) = outward.map(|o| o[t]).filter(|&side| side != 0) else {
@@ -218,6 +220,12 @@ impl Occluders {
         let mut next = thick.iter();
         sources.retain(|_| next.next() == Some(&true));
         let outline = outline_edges(&triangles, &sources, &blocks);
+        // What the outline was found with (memory at the tree's build, the peak).
+        drop(sources);
+        drop(blocks);
+        if keep == KeepEdges::No {
+            *parts = EdgeCache::new();
+        }
         let whole = |t: &[DVec3; 3]| [t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2])];
         let mut lo = DVec2::INFINITY;
         let mut hi = DVec2::NEG_INFINITY;
@@ -247,15 +255,18 @@ impl Occluders {
         // The tolerance the span test widens by, and f32 rounding of coordinates as large
         // as the content's (a few units in the last place, generously).
         let margin = 2.0 * epsilon + 64.0 * f64::from(f32::EPSILON) * extent;
+        let owner = references.iter().map(|&(_, i)| i).collect();
+        // The boxes go straight into the tree, and their f64 list is gone before the
+        // tree is built (memory at the peak).
+        let tree = BoxTree::new(references.into_iter().map(|(b, _)| b));
         let strips = triangles
             .par_iter()
             .with_min_len(4096)
             .map(|t| Strip::around(t, margin))
             .collect();
         Self {
-            // The boxes go straight into the tree (no second copy: memory per triangle).
-            tree: BoxTree::new(references.iter().map(|(b, _)| *b)),
-            owner: references.into_iter().map(|(_, i)| i).collect(),
+            tree,
+            owner,
             triangles,
             outline,
             strips,
@@ -897,7 +908,8 @@ mod tests {
                 &to_view,
                 &[],
                 projection.viewer(),
-                &EdgeCache::new(),
+                &mut EdgeCache::new(),
+                KeepEdges::Yes,
             );
             let segments: Vec<(DVec3, DVec3)> =
                 extract_lines(&scene, projection.viewer(), &LineOptions::default())
@@ -986,13 +998,25 @@ mod tests {
             ..Transform::IDENTITY
         };
         scene.add_node(None, "part", t, Some(id)).unwrap();
-        let projection = DrawingView::Isometric.projection(&scene);
+        single_mesh_occluders(&scene, id, DrawingView::Isometric)
+            .triangles
+            .len()
+    }
+
+    /// The occluders of `scene` in `view`, with the edges of mesh `id` known.
+    fn single_mesh_occluders(scene: &Scene, id: MeshId, view: DrawingView) -> Occluders {
+        let projection = view.projection(scene);
         let to_view = |p: DVec3| projection.project(p);
         let mut parts = EdgeCache::new();
         parts.edges(id, scene.mesh(id).unwrap());
-        Occluders::new(&scene, &to_view, &[], projection.viewer(), &parts)
-            .triangles
-            .len()
+        Occluders::new(
+            scene,
+            &to_view,
+            &[],
+            projection.viewer(),
+            &mut parts,
+            KeepEdges::Yes,
+        )
     }
 
     #[test]
@@ -1012,11 +1036,7 @@ mod tests {
         scene
             .add_node(None, "part", Transform::IDENTITY, Some(id))
             .unwrap();
-        let projection = view.projection(&scene);
-        let to_view = |p: DVec3| projection.project(p);
-        let mut parts = EdgeCache::new();
-        parts.edges(id, scene.mesh(id).unwrap());
-        Occluders::new(&scene, &to_view, &[], projection.viewer(), &parts).outline
+        single_mesh_occluders(&scene, id, view).outline
     }
 
     #[test]

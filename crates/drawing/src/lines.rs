@@ -340,6 +340,17 @@ impl EdgeCache {
     }
 }
 
+/// Whether the edge cache is needed after a view.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum KeepEdges {
+    /// More views follow: keep the edges.
+    Yes,
+    /// The sheet's last view: the edges are emptied as soon as its occluders' outline is
+    /// known, so that they do not add to the memory peak of its occluder tree, pieces and
+    /// chains.
+    No,
+}
+
 impl std::fmt::Debug for EdgeCache {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("EdgeCache")

@@ -7,8 +7,8 @@ use std::str::FromStr;
 use glam::DVec2;
 use riss_scene::Scene;
 
-use crate::draw::{DrawingOptions, Polyline, ViewLines, draw_view_cached};
-use crate::lines::EdgeCache;
+use crate::draw::{DrawingOptions, Polyline, ViewLines, draw_view_with};
+use crate::lines::{EdgeCache, KeepEdges};
 use crate::view::DrawingView;
 
 /// How the three Risse are arranged (ISO 5456-2).
@@ -346,7 +346,15 @@ pub fn make_sheet(scene: &Scene, options: &SheetOptions) -> Sheet {
     let mut edges = EdgeCache::new();
     let lines: Vec<ViewLines> = kinds
         .iter()
-        .map(|&view| draw_view_cached(scene, view, &options.drawing, &mut edges))
+        .enumerate()
+        .map(|(k, &view)| {
+            let keep = if k + 1 < kinds.len() {
+                KeepEdges::Yes
+            } else {
+                KeepEdges::No
+            };
+            draw_view_with(scene, view, &options.drawing, &mut edges, keep)
+        })
         .collect();
     let gap_for = |content: DVec2| (0.08 * content.max_element()).clamp(10.0, 40.0);
     // The room for the views: inside the border, above the title block, with 6 mm more on
