@@ -258,7 +258,7 @@ impl Occluders {
         let owner = references.iter().map(|&(_, i)| i).collect();
         // The boxes go straight into the tree, and their f64 list is gone before the
         // tree is built (memory at the peak).
-        let tree = BoxTree::new(references.into_iter().map(|(b, _)| b));
+        let tree = BoxTree::new(references.into_par_iter().map(|(b, _)| b));
         let strips = triangles
             .par_iter()
             .with_min_len(4096)

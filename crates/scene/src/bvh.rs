@@ -9,6 +9,7 @@ use obvhs::{
     cwbvh::{CwBvh, bvh2_to_cwbvh::bvh2_to_cwbvh},
     ploc::{PlocBuilder, PlocSearchDistance, SortPrecision},
 };
+use rayon::prelude::*;
 
 /// obvhs's CwBvh traversal keeps a fixed stack of 32 entries and silently overwrites
 /// its top entry when it is full, which would drop hits. A BVH deeper than this is not
@@ -195,12 +196,19 @@ const MAX_BVH_COORDINATE: f32 = 1e12;
 /// triangle overflowed the stack; 30 000 took 4 s).
 const MAX_SAME_CENTRE: usize = 1024;
 
+/// From this many boxes on, their checks and conversions run in parallel.
+const PARALLEL_BOXES: usize = 16_384;
+
 /// Whether obvhs can build a BVH over `boxes` without panicking, overflowing the stack
 /// or taking quadratic time. When not, the caller searches the primitives one by one,
 /// which is slow but correct.
 fn bvh_build_is_safe(boxes: &[BvhAabb]) -> bool {
     let in_range = |v: Vec3A| v.is_finite() && v.abs().max_element() <= MAX_BVH_COORDINATE;
-    if !boxes.iter().all(|b| in_range(b.min) && in_range(b.max)) {
+    if !boxes
+        .par_iter()
+        .with_min_len(PARALLEL_BOXES)
+        .all(|b| in_range(b.min) && in_range(b.max))
+    {
         return false;
     }
     if boxes.len() <= MAX_SAME_CENTRE {
@@ -209,7 +217,8 @@ fn bvh_build_is_safe(boxes: &[BvhAabb]) -> bool {
     // Count equal centres by sorting 64-bit mixes of their bits (a hash map costs ten
     // times more per million triangles; a collision could only make this conservative).
     let mut keys: Vec<u64> = boxes
-        .iter()
+        .par_iter()
+        .with_min_len(PARALLEL_BOXES)
         .map(|b| {
             let c = (b.min + b.max) * 0.5;
             let bits = (u64::from(c.x.to_bits()) << 32 | u64::from(c.y.to_bits()))
@@ -217,7 +226,11 @@ fn bvh_build_is_safe(boxes: &[BvhAabb]) -> bool {
             bits.wrapping_mul(0xBF58_476D_1CE4_E5B9)
         })
         .collect();
-    keys.sort_unstable();
+    if keys.len() >= PARALLEL_BOXES {
+        keys.par_sort_unstable();
+    } else {
+        keys.sort_unstable();
+    }
     let mut run = 1;
     for pair in keys.windows(2) {
         run = if pair[0] == pair[1] { run + 1 } else { 1 };
@@ -642,9 +655,14 @@ impl std::fmt::Debug for BoxTree {
 impl BoxTree {
     /// Builds the tree over `boxes` (`[min, max]` each); box `i` is item `i`. Boxes that
     /// are not finite are never found.
-    pub fn new(boxes: impl IntoIterator<Item = [DVec3; 2]>) -> Self {
+    pub fn new<I>(boxes: I) -> Self
+    where
+        I: IntoParallelIterator<Item = [DVec3; 2]>,
+        I::Iter: IndexedParallelIterator,
+    {
         let boxes: Vec<BvhAabb> = boxes
-            .into_iter()
+            .into_par_iter()
+            .with_min_len(PARALLEL_BOXES)
             .map(|[min, max]| {
                 let lo = min.as_vec3();
                 let hi = max.as_vec3();
@@ -731,6 +749,7 @@ pub fn boxes_overlap(a: &[Vec3; 2], b: &[Vec3; 2]) -> bool {
 #[cfg(test)]
 mod tests {
     use glam::DVec3;
+    use rayon::prelude::*;
 
     use super::{BoxTree, boxes_overlap};
 
@@ -765,7 +784,7 @@ mod tests {
                 boxes.push([corner, corner + size]);
             }
         }
-        let tree = BoxTree::new(boxes.iter().copied());
+        let tree = BoxTree::new(boxes.par_iter().copied());
         assert!(tree.tree.is_some(), "a tree is built for these boxes");
         let mut nonempty = 0;
         for q in 0..300 {
