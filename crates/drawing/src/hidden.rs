@@ -67,7 +67,7 @@ impl Occluders {
         parts: &mut EdgeCache,
         keep: KeepEdges,
     ) -> Self {
-        let edges = &*parts;
+        let cache = &*parts;
         // The shown nodes with a mesh, in id order.
         let shown: Vec<(&Node, MeshId, &Mesh)> = scene
             .nodes()
@@ -81,7 +81,7 @@ impl Occluders {
         let mut blocks: Vec<(&[[u32; 3]], usize)> = Vec::new();
         let block_of: Vec<u64> = shown
             .iter()
-            .map(|&(_, mesh_id, mesh)| match edges.get(mesh_id) {
+            .map(|&(_, mesh_id, mesh)| match cache.get(mesh_id) {
                 Some(edges) => {
                     blocks.push((edges.neighbours(), mesh.triangle_count()));
                     (blocks.len() as u64 - 1) << 32
@@ -114,7 +114,7 @@ impl Occluders {
                 .all(|plane| world_positions.iter().all(|&p| plane.distance(p) >= 0.0));
             // A mirroring transform turns the corners' order around.
             let handedness = world.matrix3.determinant().signum();
-            let edges = edges.get(mesh_id);
+            let edges = cache.get(mesh_id);
             let outward = edges.map(|e| e.outward());
             let turned_away = |t: usize, tri: &[u32; 3]| {
                 let Some(side) = outward.map(|o| o[t]).filter(|&side| side != 0) else {
