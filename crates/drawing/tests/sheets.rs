@@ -8,8 +8,8 @@ use std::process::Command;
 
 use glam::{DVec2, DVec3};
 use riss_drawing::{
-    DrawingView, ProjectionMethod, Scale, Sheet, SheetOptions, ViewSet, make_sheet, pieces_json,
-    to_dxf, to_pdf, to_svg,
+    DrawingView, ProjectionMethod, Scale, Sheet, SheetOptions, ViewSet, draw_view, make_sheet,
+    pieces_json, to_dxf, to_pdf, to_svg,
 };
 use riss_scene::Scene;
 
@@ -80,6 +80,34 @@ fn the_three_risse_share_x_and_heights_at_true_scale() {
             let [lo, hi] = v.frame();
             assert!(lo.x >= 0.0 && lo.y >= 0.0 && hi.x <= s.width && hi.y <= s.height);
             assert!(lo.y > title_at.y + riss_drawing::TITLE_HEIGHT || hi.x < title_at.x);
+        }
+    }
+}
+
+#[test]
+fn each_view_of_a_sheet_is_the_view_drawn_alone() {
+    // A sheet draws its views one after another, sharing the meshes' edges between them
+    // and letting go of them during the last view: what each view draws must not depend
+    // on that (its closed parts' back faces and outline come from those edges).
+    let scene = default_scene();
+    for views in [
+        ViewSet::ThreeViews,
+        ViewSet::ThreeViewsWith(vec![DrawingView::Isometric]),
+    ] {
+        let options = SheetOptions {
+            views,
+            ..SheetOptions::default()
+        };
+        let sheet = make_sheet(&scene, &options);
+        for placed in &sheet.views {
+            let view = placed.lines.view;
+            let alone = draw_view(&scene, view, &options.drawing);
+            assert!(
+                placed.lines == alone,
+                "{view:?}: the sheet's {} polylines differ from the {} drawn alone",
+                placed.lines.polyline_count(),
+                alone.polyline_count()
+            );
         }
     }
 }
