@@ -226,11 +226,8 @@ fn bvh_build_is_safe(boxes: &[BvhAabb]) -> bool {
             bits.wrapping_mul(0xBF58_476D_1CE4_E5B9)
         })
         .collect();
-    if keys.len() >= PARALLEL_BOXES {
-        keys.par_sort_unstable();
-    } else {
-        keys.sort_unstable();
-    }
+    // rayon sorts short lists on one thread by itself.
+    keys.par_sort_unstable();
     let mut run = 1;
     for pair in keys.windows(2) {
         run = if pair[0] == pair[1] { run + 1 } else { 1 };
@@ -559,7 +556,6 @@ impl WideTree {
     /// Calls `visit` with every item of the tree's leaves whose box overlaps `query`
     /// (`boxes`: the items' boxes, for leaves of several).
     fn query(&self, boxes: &[BvhAabb], query: &BvhAabb, visit: &mut impl FnMut(usize)) {
-        let overlaps = |b: &BvhAabb| b.min.cmple(query.max).all() && b.max.cmpge(query.min).all();
         let (lo, hi) = (query.min.to_array(), query.max.to_array());
         let mut stack = QueryStack::default();
         stack.push(0);
@@ -582,7 +578,7 @@ impl WideTree {
                 } else if child & LEAF_RANGE != 0 {
                     let (first, count) = self.leaves[(child & CHILD_INDEX) as usize];
                     for &item in &self.items[first as usize..(first + count) as usize] {
-                        if overlaps(&boxes[item as usize]) {
+                        if aabbs_overlap(&boxes[item as usize], query) {
                             visit(item as usize);
                         }
                     }
@@ -726,10 +722,9 @@ impl BoxTree {
     pub fn query(&self, min: DVec3, max: DVec3, mut visit: impl FnMut(usize)) {
         let [lo, hi] = Self::query_box(min, max);
         let query = BvhAabb::new(lo.into(), hi.into());
-        let overlaps = |b: &BvhAabb| b.min.cmple(query.max).all() && b.max.cmpge(query.min).all();
         let Some(tree) = &self.tree else {
             for (i, b) in self.boxes.iter().enumerate() {
-                if overlaps(b) {
+                if aabbs_overlap(b, &query) {
                     visit(i);
                 }
             }
@@ -737,6 +732,13 @@ impl BoxTree {
         };
         tree.query(&self.boxes, &query, &mut visit);
     }
+}
+
+/// Whether item box `b` overlaps `query` (touching counts): [`boxes_overlap`] on the
+/// tree's own box type.
+#[inline]
+fn aabbs_overlap(b: &BvhAabb, query: &BvhAabb) -> bool {
+    b.min.cmple(query.max).all() && b.max.cmpge(query.min).all()
 }
 
 /// Whether two `[min, max]` boxes overlap (touching counts): the test of
